@@ -1,0 +1,49 @@
+# stretch_pref: every target a newcomer or CI needs. `make demo` and `make test` set up first.
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export LITELLM_LOCAL_MODEL_COST_MAP := True
+export LITELLM_OFFLINE_MODE := true
+
+.PHONY: setup demo test test-fast bench lint schemas lock reliability clean
+
+setup: $(STAMP)
+
+# Only the lock file is installed: --require-hashes refuses anything unpinned or altered.
+$(STAMP): requirements.lock pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --require-hashes --no-deps -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation --no-index -e .
+	$(PY) -m pip check
+	touch $(STAMP)
+
+demo: setup
+	scripts/demo.sh
+
+test: setup
+	$(PY) -m pytest
+
+test-fast: setup
+	$(PY) -m pytest -m "not slow"
+
+bench: setup
+	$(PY) bench/run_all.py
+
+lint: setup
+	$(VENV)/bin/ruff check src tests bench scripts
+	$(VENV)/bin/ruff format --check src tests bench scripts
+
+schemas: setup
+	$(VENV)/bin/stretch-pref schemas
+
+# Regenerate the lock from pyproject.toml (needs the network; review the diff).
+lock: setup
+	$(VENV)/bin/uv pip compile pyproject.toml requirements-build.in --extra dev \
+	  --generate-hashes --universal --python-version 3.11 \
+	  --index-url https://pypi.org/simple -o requirements.lock
+
+clean:
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache .ruff_cache
