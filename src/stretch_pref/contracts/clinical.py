@@ -99,6 +99,15 @@ class PhaseReasoning(Model):
     beliefs: list[Belief] = Field(default_factory=list, max_length=20)
 
 
+class PhaseBeliefs(Model):
+    """What the belief step returns for one phase: the updated belief per parameter.
+
+    Parameters it leaves out keep their earlier belief (``pipeline`` merges by parameter).
+    """
+
+    beliefs: list[Belief] = Field(default_factory=list, max_length=20)
+
+
 class BeliefSet(Model):
     """Clinical reasoning of candidate i: per-phase reasoning and the merged belief list."""
 
@@ -119,6 +128,7 @@ __all__ = [
     "IfThen",
     "OTPFDomain",
     "OccupationalProfile",
+    "PhaseBeliefs",
     "PhaseReasoning",
     "ProfileEntry",
     "Quote",

@@ -121,6 +121,26 @@ class Judgement(Model):
         return self.final.perfect and self.checker.perfect and not self.error
 
 
+class LLMCriterionVerdict(Model):
+    violations: int = Field(ge=0, le=100)
+    rationale: ShortText = ""
+
+
+class LLMTreeVerdict(Model):
+    """The LLM judge's count of violations for one tree (scores are computed, not trusted)."""
+
+    parameter: Identifier
+    c1: LLMCriterionVerdict
+    c2: LLMCriterionVerdict
+    c3: LLMCriterionVerdict
+
+
+class LLMJudgeReply(Model):
+    """What an LLM judge returns for one candidate policy set."""
+
+    trees: list[LLMTreeVerdict] = Field(max_length=20)
+
+
 class CandidateSummary(Model):
     candidate: int
     total: int | None = Field(default=None, description="None: not produced or not scored.")
@@ -149,6 +169,9 @@ __all__ = [
     "Criterion",
     "CriterionScore",
     "Judgement",
+    "LLMCriterionVerdict",
+    "LLMJudgeReply",
+    "LLMTreeVerdict",
     "PolicyScore",
     "SelectionResult",
     "TreeJudgement",
