@@ -15,11 +15,16 @@ from pydantic import BaseModel, ConfigDict, Field, StringConstraints, Validation
 #: Identifiers: parameter names, phase ids, variable names, levels.
 Identifier = Annotated[
     str,
-    StringConstraints(strip_whitespace=True, min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$"),
+    StringConstraints(
+        strip_whitespace=True, min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$"
+    ),
 ]
 #: A personalization request id (uuid-like or any short token).
 RequestId = Annotated[
-    str, StringConstraints(strip_whitespace=True, min_length=1, max_length=128, pattern=r"^[A-Za-z0-9_.:\-]+$")
+    str,
+    StringConstraints(
+        strip_whitespace=True, min_length=1, max_length=128, pattern=r"^[A-Za-z0-9_.:\-]+$"
+    ),
 ]
 #: Short human text: questions, descriptions.
 ShortText = Annotated[str, StringConstraints(strip_whitespace=True, max_length=2_000)]

@@ -11,7 +11,15 @@ from typing import Annotated, Literal
 
 from pydantic import Field, StringConstraints, field_validator, model_validator
 
-from stretch_pref.contracts.base import Identifier, LongText, Model, OpenModel, RequestId, Scalar, ShortText
+from stretch_pref.contracts.base import (
+    Identifier,
+    LongText,
+    Model,
+    OpenModel,
+    RequestId,
+    Scalar,
+    ShortText,
+)
 
 #: Limits that keep a context bounded in memory and in prompt size.
 MAX_UTTERANCES = 200
@@ -59,7 +67,7 @@ class Parameter(Model):
     levels: list[Identifier] = Field(min_length=2, max_length=10)
     default: Identifier
     safe_level: Identifier = Field(
-        description="The level used when nothing valid says otherwise (missing variable, no policy)."
+        description="The level used when nothing valid says otherwise (no policy, missing data)."
     )
 
     @model_validator(mode="after")
@@ -69,7 +77,9 @@ class Parameter(Model):
         for key in ("default", "safe_level"):
             value = getattr(self, key)
             if value not in self.levels:
-                raise ValueError(f"parameter {self.name}: {key} {value!r} is not one of {self.levels}")
+                raise ValueError(
+                    f"parameter {self.name}: {key} {value!r} is not one of {self.levels}"
+                )
         return self
 
 
@@ -124,7 +134,9 @@ class StateVariable(Model):
 class Background(OpenModel):
     """B: the user's background from the intake interview. Unknown keys are kept as notes."""
 
-    diagnosis: Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=2_000)]
+    diagnosis: Annotated[
+        str, StringConstraints(strip_whitespace=True, min_length=1, max_length=2_000)
+    ]
     age: int | None = Field(default=None, ge=0, le=130)
     mobility_aid: ShortText | None = None
     input_methods: list[ShortText] = Field(default_factory=list, max_length=20)
@@ -171,9 +183,8 @@ class Context(Model):
         _require_unique("state variable", [v.name for v in resolved])
         for i, utt in enumerate(self.feedback):
             if utt.phase is not None and utt.phase not in phase_ids:
-                raise ValueError(
-                    f"feedback[{i}].phase {utt.phase!r} is not a task phase ({', '.join(phase_ids)})"
-                )
+                known = ", ".join(phase_ids)
+                raise ValueError(f"feedback[{i}].phase {utt.phase!r} is not a task phase ({known})")
         total = sum(len(u.text) for u in self.feedback)
         if total > MAX_FEEDBACK_CHARS:
             raise ValueError(f"feedback totals {total} characters, more than {MAX_FEEDBACK_CHARS}")

@@ -27,6 +27,8 @@ DECISION_KEYS = frozenset({"question", "variable", "op", "value", "yes", "no"})
 MAX_TREE_DEPTH = 8
 #: Most nodes a tree may hold before the draft is refused outright as not a policy.
 MAX_TREE_NODES = 512
+#: Deepest nesting a draft may have at all (deeper is refused, not scored).
+MAX_DRAFT_NESTING = 64
 
 
 class Leaf(Model):
@@ -112,9 +114,11 @@ class PolicyDraft(Model):
     @classmethod
     def _bounded(cls, trees: list[TreeDraft]) -> list[TreeDraft]:
         for t in trees:
-            n = _count_nodes(t.root, MAX_TREE_NODES + 1)
-            if n > MAX_TREE_NODES:
+            nodes, nesting = _shape(t.root, MAX_TREE_NODES + 1)
+            if nodes > MAX_TREE_NODES:
                 raise ValueError(f"tree {t.parameter!r} has more than {MAX_TREE_NODES} nodes")
+            if nesting > MAX_DRAFT_NESTING:
+                raise ValueError(f"tree {t.parameter!r} is nested deeper than {MAX_DRAFT_NESTING}")
         return trees
 
 
@@ -124,19 +128,27 @@ class Candidate(Model):
     request_id: RequestId
     candidate: int = Field(ge=0, le=1000)
     policy: PolicyDraft
-    beliefs_ref: str | None = Field(default=None, description="Which belief set it was mapped from.")
+    beliefs_ref: str | None = Field(
+        default=None, description="Which belief set it was mapped from."
+    )
     backend: ShortText = ""
     model: ShortText = ""
 
 
-def _count_nodes(root: Any, limit: int) -> int:
-    stack, n = [root], 0
-    while stack and n <= limit:
-        node = stack.pop()
-        n += 1
-        if isinstance(node, dict):
-            stack.extend(v for k, v in node.items() if k in ("yes", "no"))
-    return n
+def _shape(root: Any, limit: int) -> tuple[int, int]:
+    """(tree nodes, deepest JSON nesting) of a draft root, without recursion."""
+    stack, nodes, deepest, seen = [(root, 1)], 0, 0, 0
+    while stack and nodes <= limit and seen <= 100 * limit:
+        value, depth = stack.pop()
+        seen += 1
+        deepest = max(deepest, depth)
+        if isinstance(value, dict):
+            if "yes" in value or "no" in value or "level" in value:
+                nodes += 1
+            stack.extend((v, depth + 1) for v in value.values())
+        elif isinstance(value, list):
+            stack.extend((v, depth + 1) for v in value)
+    return nodes, deepest
 
 
 def policy_id_of(policy_json: dict[str, Any]) -> str:
@@ -146,6 +158,7 @@ def policy_id_of(policy_json: dict[str, Any]) -> str:
 
 __all__ = [
     "DECISION_KEYS",
+    "MAX_DRAFT_NESTING",
     "MAX_TREE_DEPTH",
     "MAX_TREE_NODES",
     "OPS",

@@ -36,11 +36,15 @@ class PersonalizationResult(Model):
     best_draft: PolicyDraft | None = None
     selection: SelectionResult
     judgements: list[Judgement] = Field(default_factory=list)
-    clinical: BeliefSet | None = Field(default=None, description="The selected candidate's reasoning.")
+    clinical: BeliefSet | None = Field(
+        default=None, description="The selected candidate's reasoning."
+    )
     vocabulary: Vocabulary
     usage: LLMUsage
     wall_time_s: float = Field(ge=0)
-    generator: ShortText = Field(description="Which backend made the candidates (offline is not an LLM).")
+    generator: ShortText = Field(
+        description="Which backend made the candidates (offline is not an LLM)."
+    )
 
 
 __all__ = ["LLMUsage", "PersonalizationResult"]

@@ -43,7 +43,9 @@ class ErrorReport(Model):
 
     node: ShortText
     source: ShortText = Field(description="Topic, file, parameter or 'llm' the input came from.")
-    kind: Literal["invalid_input", "invalid_llm_reply", "llm_error", "internal", "timeout", "rejected"]
+    kind: Literal[
+        "invalid_input", "invalid_llm_reply", "llm_error", "internal", "timeout", "rejected"
+    ]
     message: ShortText
     request_id: RequestId | None = None
     excerpt: ShortText = Field(default="", description="A bounded excerpt of the bad input.")

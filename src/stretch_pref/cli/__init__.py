@@ -1,0 +1,1 @@
+"""The `stretch-pref` command line: one module per subcommand, dispatched by main."""
