@@ -21,8 +21,9 @@ c2 Distinct Branches:
                     values and levels; question and because texts are ignored)
   decided_by_ancestor  the test's answer is already fixed by the tests above it (or by the
                     variable's domain), so one branch can never run. Tests with a c1 fault
-                    neither count here nor constrain the nodes below them, and nothing is
-                    counted for c2 inside a branch that can never run.
+                    neither count here nor constrain the nodes below them.
+  Inside a branch that can never run nothing more is counted for c2 (it is already one
+  violation); c1 and c3 faults there still count.
 c3 Valid Closed Logic:
   invalid_level     a leaf whose level is not one of the parameter's levels
   not_a_node        a branch (or root) that is neither a decision nor a leaf: a string, a
@@ -198,14 +199,15 @@ def _walk(
     for key, (sub_domains, sub_dead) in branches.items():
         child = node.get(key)
         if child is None:
-            w.fault("c2", "missing_branch", path, f"the {key} branch is missing")
+            if not dead:
+                w.fault("c2", "missing_branch", path, f"the {key} branch is missing")
             continue
         present[key] = child
         _walk(w, child, f"{path}.{key}", sub_domains, depth=depth + 1, dead=sub_dead)
     both_nodes = len(present) == 2 and all(
         node_kind(c) in ("leaf", "decision") for c in present.values()
     )
-    if both_nodes and canonical(present["yes"]) == canonical(present["no"]):
+    if not dead and both_nodes and canonical(present["yes"]) == canonical(present["no"]):
         w.fault("c2", "identical_branches", path, "the yes and no branches are the same")
 
 
