@@ -92,6 +92,16 @@ class Notification(Model):
     level: Identifier = ""
 
 
+class NodeStatus(Model):
+    """/pref/status: a node says it is ready (or stopping), so launch scripts can wait."""
+
+    node: ShortText
+    state: Literal["ready", "busy", "stopping", "degraded"]
+    pid: int = Field(ge=0)
+    stamp: float = Field(ge=0)
+    detail: ShortText = ""
+
+
 class Cancel(Model):
     """/pref/cancel: stop work on a request (its answer is fixed)."""
 
@@ -106,6 +116,7 @@ __all__ = [
     "ActiveParameters",
     "Cancel",
     "Deployment",
+    "NodeStatus",
     "Notification",
     "ParameterDecision",
     "PathStep",
