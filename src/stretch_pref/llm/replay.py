@@ -80,7 +80,14 @@ class ReplayStore:
                 self._by_key[t.key].append(t)
                 self.recorded += 1
         self.served = 0
-        self.request_ids = sorted({t.request_id for q in self._by_key.values() for t in q})
+        kept = [t for q in self._by_key.values() for t in q]
+        self.request_ids = sorted({t.request_id for t in kept})
+        #: The model each step was recorded with (a replay with no --model uses these).
+        self.models: dict[str, list[str]] = {}
+        for t in kept:
+            models = self.models.setdefault(t.step, [])
+            if t.model not in models:
+                models.append(t.model)
 
     @classmethod
     def from_file(cls, path: str | Path) -> ReplayStore:
