@@ -20,6 +20,7 @@ from stretch_pref.contracts.clinical import (
 from stretch_pref.contracts.context import (
     Background,
     Context,
+    FeedbackMessage,
     Parameter,
     StateVariable,
     Task,
@@ -68,6 +69,7 @@ from stretch_pref.contracts.trace import ChatMessage, ErrorReport, LLMCallTrace
 SCHEMA_MODELS: dict[str, type[Model]] = {
     "context": Context,
     "utterance": Utterance,
+    "feedback_message": FeedbackMessage,
     "occupational_profile": OccupationalProfile,
     "belief": Belief,
     "phase_beliefs": PhaseBeliefs,
@@ -114,6 +116,7 @@ __all__ = [
     "Deployment",
     "ErrorReport",
     "Evidence",
+    "FeedbackMessage",
     "IfThen",
     "Judgement",
     "LLMCallTrace",

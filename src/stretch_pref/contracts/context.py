@@ -162,6 +162,12 @@ class Context(Model):
     parameters: list[Parameter] | None = Field(default=None, min_length=1, max_length=20)
     state_variables: list[StateVariable] | None = Field(default=None, min_length=1, max_length=100)
     feedback: list[Utterance] = Field(min_length=1, max_length=MAX_UTTERANCES)
+    n_candidates: int | None = Field(
+        default=None,
+        ge=1,
+        le=1000,
+        description="Candidates this request asks for (None: the runner's default).",
+    )
 
     @model_validator(mode="after")
     def _fill_defaults_and_check(self) -> Context:
@@ -216,6 +222,31 @@ class Context(Model):
         return Vocabulary(parameters=self.params, state_variables=self.variables)
 
 
+class FeedbackMessage(Model):
+    """/pref/feedback: one utterance of a session (a person, an ASR or a UI speaking).
+
+    The first message of a session brings user_id and background (or the intake node has
+    them from its profile file); ``submit`` asks the intake to assemble and publish the
+    context now. A message may carry only session data (no utterance) or only ``submit``.
+    """
+
+    session: Annotated[
+        str, StringConstraints(strip_whitespace=True, min_length=1, max_length=128)
+    ] = "default"
+    request_id: RequestId | None = None
+    user_id: (
+        Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=128)]
+        | None
+    ) = None
+    background: Background | None = None
+    task: Task | None = None
+    parameters: list[Parameter] | None = Field(default=None, min_length=1, max_length=20)
+    state_variables: list[StateVariable] | None = Field(default=None, min_length=1, max_length=100)
+    utterance: Utterance | None = None
+    n_candidates: int | None = Field(default=None, ge=1, le=1000)
+    submit: bool = False
+
+
 class Vocabulary(Model):
     """What a policy set is checked and evaluated against: parameters and state variables."""
 
@@ -241,6 +272,7 @@ __all__ = [
     "MAX_UTTERANCE_CHARS",
     "Background",
     "Context",
+    "FeedbackMessage",
     "Parameter",
     "Scalar",
     "StateVariable",

@@ -74,7 +74,7 @@ class Topic:
 TOPICS: dict[str, Topic] = {
     t.name: t
     for t in (
-        Topic("/pref/feedback", "std_msgs/msg/String", STREAM, "Utterance"),
+        Topic("/pref/feedback", "std_msgs/msg/String", STREAM, "FeedbackMessage"),
         Topic("/pref/context", "std_msgs/msg/String", LATCHED, "Context"),
         Topic("/pref/beliefs", "std_msgs/msg/String", STREAM, "BeliefSet"),
         Topic("/pref/candidates", "std_msgs/msg/String", STREAM, "Candidate"),
