@@ -79,13 +79,24 @@ async def run_candidates(env: RunEnv) -> CandidatesRun:
     window = asyncio.Semaphore(min(n, env.settings.candidate_window or n))
     run = CandidatesRun()
 
-    async def windowed(i: int) -> CandidateOutcome:
+    perfect: dict[int, bool] = {}
+    decided = asyncio.Event()
+
+    async def windowed(i: int) -> CandidateOutcome | None:
         async with window:
-            return await run_candidate(env, i)
+            if decided.is_set():
+                return None  # the answer was fixed while this candidate waited for the window
+            outcome = await run_candidate(env, i)
+            # Recorded before the window slot is released, so no later candidate starts
+            # once the answer is fixed.
+            perfect[i] = outcome.perfect
+            if env.settings.early_stop and early_winner(perfect, n) is not None:
+                decided.set()
+            return outcome
 
     tasks = {asyncio.create_task(windowed(i), name=f"candidate-{i}"): i for i in range(n)}
     pending = set(tasks)
-    perfect: dict[int, bool] = {}
+    skipped: list[int] = []
     # Replaying a run that stopped early, the cancelled candidates' calls were never
     # recorded: such a miss only matters if the answer still needs that candidate.
     missing: dict[int, ReplayMissing] = {}
@@ -99,18 +110,18 @@ async def run_candidates(env: RunEnv) -> CandidatesRun:
                     missing[tasks[task]] = exc
                 elif exc is not None:
                     fatal = fatal or exc
+                elif (outcome := task.result()) is None:
+                    skipped.append(tasks[task])
                 else:
-                    outcome = task.result()
                     run.outcomes[outcome.index] = outcome
-                    perfect[outcome.index] = outcome.perfect
             if fatal is not None:
                 raise fatal
             winner = early_winner(perfect, n) if env.settings.early_stop else None
-            if winner is not None and (pending or missing):
+            if winner is not None and (pending or missing or skipped):
                 if any(i < winner for i in missing):
                     break  # raised below
                 run.early_stop = True
-                run.cancelled = sorted([tasks[t] for t in pending] + list(missing))
+                run.cancelled = sorted([tasks[t] for t in pending] + list(missing) + skipped)
                 env.emit(
                     ProgressEvent(
                         "early_stop",
