@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from rosbags.interfaces import Connection, Qos
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
 
@@ -40,12 +40,18 @@ class BagWriter:
         *,
         flush_interval_s: float = 1.0,
         custom_data: Mapping[str, str] | None = None,
+        compression: str = "none",
         store: Typestore | None = None,
     ) -> None:
+        """``compression`` "zstd" compresses each MCAP chunk (readers decompress it)."""
         self.path = Path(path)
         self.flush_interval_s = flush_interval_s
         self._store = store or typestore()
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        if compression == "zstd":
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        elif compression != "none":
+            raise ValueError(f"compression {compression!r} is not none or zstd")
         for key, value in (custom_data or {}).items():
             self._writer.set_custom_data(key, value)
         self._writer.open()
@@ -57,6 +63,10 @@ class BagWriter:
     @property
     def mcap_path(self) -> Path:
         return self.path / f"{self.path.name}.mcap"
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """A key of metadata.yaml's custom_data (written at close)."""
+        self._writer.set_custom_data(key, value)
 
     def knows(self, msgtype: str) -> bool:
         return msgtype in self._store.fielddefs

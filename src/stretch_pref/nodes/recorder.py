@@ -17,6 +17,7 @@ Parameters (read only):
         before it is written (e.g. /pref/context, /pref/feedback, /pref/beliefs,
         /pref/llm_calls); the payload stays valid JSON.
     flush_interval_s (float, 1.0, 0.05-60): chunks are closed and flushed this often.
+    compression (str, "none"): "zstd" compresses each MCAP chunk (JSON shrinks ~10x).
     discovery_period_s (float, 0.5, 0.05-10): how often publishers' QoS are checked.
 Subscriptions (raw=True; one per recorded topic):
     latched topics (/pref/context, /pref/policy, ...): reliable, transient local, keep all,
@@ -73,6 +74,7 @@ from stretch_pref.nodes.common import (
     StatusPublisher,
     declare,
     in_range,
+    one_of,
     run_node,
     startup_errors,
 )
@@ -152,6 +154,14 @@ class Recorder(Node):
         discovery_s = declare(
             self, "discovery_period_s", 0.5, "QoS check period", in_range(0.05, 10), read_only=True
         )
+        compression = declare(
+            self,
+            "compression",
+            "none",
+            "MCAP chunk compression",
+            one_of("none", "zstd"),
+            read_only=True,
+        )
         wanted = _declare_list(self, "topics", "topics to record (default: the graph's table)")
         excluded = set(_declare_list(self, "exclude_topics", "topics left out") or [])
         redacted = set(_declare_list(self, "redact_topics", "JSON topics to redact") or [])
@@ -165,6 +175,7 @@ class Recorder(Node):
             self.writer = BagWriter(
                 self.path,
                 flush_interval_s=float(flush_s),
+                compression=str(compression),
                 custom_data={
                     "stretch_pref.recorder": json.dumps(
                         {

@@ -1,0 +1,35 @@
+"""Bags: recording, reading, recovering, replaying and picturing what the graph did.
+
+Pure (no rclpy): the recorder and player nodes in ``stretch_pref.nodes`` and the
+``stretch-pref bag`` / ``plot`` / ``render`` commands are thin over this.
+
+Public API::
+
+    BagWriter(path, flush_interval_s=1.0, compression="none")  # rosbag2 v9 MCAP writer
+    open_bag(path) -> Bag          # topics, counts, QoS, messages(), json_messages()
+    recover(bag, out=None) -> Recovery   # a SIGKILLed bag made complete again
+    summarize(bag) -> dict; format_info(dict) -> str   # `bag info`
+    redact_json(text) -> str       # clinical text replaced, JSON kept valid
+"""
+
+from stretch_pref.bags.info import format_info, summarize
+from stretch_pref.bags.reader import Bag, JsonMessage, Message, TopicInfo, open_bag
+from stretch_pref.bags.recover import Recovery, needs_recovery, recover
+from stretch_pref.bags.redact import REDACTED, redact_json
+from stretch_pref.bags.writer import BagWriter
+
+__all__ = [
+    "REDACTED",
+    "Bag",
+    "BagWriter",
+    "JsonMessage",
+    "Message",
+    "Recovery",
+    "TopicInfo",
+    "format_info",
+    "needs_recovery",
+    "open_bag",
+    "recover",
+    "redact_json",
+    "summarize",
+]

@@ -1,0 +1,178 @@
+"""The recorder on real bags from real processes: round trip, signals, SIGKILL + recover,
+redaction. Readers: rosbags, and the mcap library's ROS 2 decoder."""
+
+from __future__ import annotations
+
+import json
+import signal
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.interfaces import QosDurability, QosReliability
+from rosbags.rosbag2 import Reader
+
+from stretch_pref.bags import open_bag, recover
+from stretch_pref.bags.cdr import decode_string
+
+from .conftest import run_cli
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+STREAMS = ["/stretch/task_state", "/pref/llm_calls", "/stretch/joint_states", "/odom", "/clock"]
+CONTEXT = {
+    "user_id": "P07",
+    "request_id": "req-7",
+    "background": {"diagnosis": "C4 spinal cord injury", "age": 52, "notes": "startles easily"},
+    "feedback": [{"text": "It came at me too fast.", "phase": "approach_user"}],
+}
+
+
+def _seqs(bag: Path, topic: str) -> list[int]:
+    with open_bag(bag) as b:
+        return [m.payload["seq"] for m in b.json_messages(topic)]
+
+
+def test_round_trip_counts_qos_latched_and_redaction(graph_factory, tmp_path: Path) -> None:
+    g = graph_factory(81)
+    pub = g.publisher(
+        *("--count", "300", "--rate", "300", "--latched", "3", "--subscribers", "2"),
+        *("--context", json.dumps(CONTEXT)),
+    )
+    time.sleep(1.0)  # the latched messages are out before any recorder exists
+    plain, redacted = tmp_path / "plain", tmp_path / "redacted"
+    rec = g.recorder(plain, name="recorder")
+    rec2 = g.recorder(
+        redacted,
+        "redact_topics:=[/pref/context, /pref/llm_calls]",
+        "exclude_topics:=[/clock]",
+        name="recorder_redacting",
+    )
+    assert pub.wait(60) == 0, pub.text()
+    for r in (rec, rec2):
+        r.signal(signal.SIGINT)
+        assert r.wait(20) == 0, r.text()
+    summary = pub.json_lines()[-1]
+    assert summary["counts"] == {t: 300 for t in STREAMS}
+
+    # rosbags: every message, in order, with the offered QoS
+    with Reader(plain) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+    for topic in STREAMS:
+        assert counts[topic] == 300, (topic, counts)
+    assert counts["/pref/policy"] == 3 and counts["/pref/context"] == 1
+    assert _seqs(plain, "/stretch/task_state") == list(range(300))
+    assert _seqs(plain, "/pref/policy") == [0, 1, 2]
+    assert qos["/pref/policy"][0].durability == QosDurability.TRANSIENT_LOCAL
+    assert qos["/stretch/task_state"][0].durability == QosDurability.VOLATILE
+    assert qos["/clock"][0].reliability == QosReliability.BEST_EFFORT
+    assert all(q[0].reliability == QosReliability.RELIABLE for t, q in qos.items() if t != "/clock")
+
+    # the mcap library's ROS 2 decoder: ros2 profile, ros2msg schemas, cdr
+    with (plain / "plain.mcap").open("rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == "ros2"
+        summary_ = reader.get_summary()
+        assert {s.encoding for s in summary_.schemas.values()} == {"ros2msg"}
+        assert {c.message_encoding for c in summary_.channels.values()} == {"cdr"}
+        odom = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/odom"])]
+        assert len(odom) == 300
+        assert odom[5].pose.pose.position.x == pytest.approx(0.05)
+        joints = [m for *_, m in reader.iter_decoded_messages(topics=["/stretch/joint_states"])]
+        assert list(joints[0].name) == ["joint_lift", "joint_arm_l0"]
+
+    # the redacting recorder: same counts, /clock left out, no clinical text, valid JSON
+    with open_bag(redacted) as b:
+        assert "/clock" not in b.topics
+        assert b.topics["/stretch/task_state"].count == 300
+        ((_, context),) = b.payloads("/pref/context")
+        assert context["user_id"] == "P07" and context["request_id"] == "req-7"
+        assert context["background"]["diagnosis"] == "[redacted]"
+        assert context["background"]["age"] is None
+        assert context["feedback"][0] == {"text": "[redacted]", "phase": "approach_user"}
+        assert all(m.payload["pad"] == "[redacted]" for m in b.json_messages("/pref/llm_calls"))
+        raw = b"".join(m.data for m in b.messages())
+    assert b"spinal" not in raw and b"startles" not in raw and b"too fast" not in raw
+    with open_bag(plain) as b:
+        ((_, context),) = b.payloads("/pref/context")
+        assert context["background"]["diagnosis"] == "C4 spinal cord injury"
+
+
+@pytest.mark.parametrize(("sig", "domain"), [(signal.SIGINT, 82), (signal.SIGTERM, 83)])
+def test_signal_leaves_a_complete_bag(graph_factory, tmp_path: Path, sig: int, domain: int) -> None:
+    g = graph_factory(domain)
+    bag = tmp_path / "bag"
+    rec = g.recorder(bag)
+    pub = g.publisher("--count", "200", "--rate", "400", "--topics", "/stretch/task_state,/odom")
+    assert pub.wait(60) == 0, pub.text()
+    rec.signal(sig)
+    assert rec.wait(20) == 0, rec.text()
+    assert (bag / "metadata.yaml").is_file()
+    with Reader(bag) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        assert reader.message_count == sum(counts.values())
+    assert counts["/stretch/task_state"] == 200 and counts["/odom"] == 200
+    assert counts["/pref/policy"] == 2
+
+
+def test_sigkill_then_recover_loses_at_most_the_last_chunk(graph_factory, tmp_path: Path) -> None:
+    g = graph_factory(84)
+    bag = tmp_path / "killed"
+    rec = g.recorder(bag)  # flush_interval_s 0.25
+    rate = 200
+    pub = g.publisher("--count", "1500", "--rate", str(rate), "--topics", "/stretch/task_state")
+    pub.wait_for("streaming")
+    started = pub.json_lines()[0]["streaming"]
+    time.sleep(2.5)
+    rec.signal(signal.SIGKILL)
+    killed_at = time.time()
+    rec.wait(10)
+    pub.stop()
+    assert not (bag / "metadata.yaml").exists()
+    with pytest.raises(Exception):  # noqa: B017 - rosbags' own error for a footless bag
+        Reader(bag).open()
+    proc = run_cli("bag", "recover", str(bag), "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout)
+    assert not report["complete"]  # no footer; the unflushed chunk was only in memory
+    seqs = _seqs(bag, "/stretch/task_state")
+    sent = (killed_at - started) * rate
+    assert seqs == list(range(len(seqs))), "the recovered messages are an unbroken prefix"
+    # lost: at most one flush interval (0.25 s) of messages, plus scheduling slack
+    assert len(seqs) >= sent - rate * (0.25 + 0.35), (len(seqs), sent)
+    assert (bag / "killed.mcap.truncated").is_file()
+    with Reader(bag) as reader:  # readable by rosbags again, QoS kept
+        conn = next(c for c in reader.connections if c.topic == "/pref/policy")
+        assert conn.ext.offered_qos_profiles[0].durability == QosDurability.TRANSIENT_LOCAL
+    # recovering a complete bag again changes nothing
+    again = run_cli("bag", "recover", str(bag))
+    assert again.returncode == 0 and "complete" in again.stdout
+
+
+def test_recover_api_on_a_truncated_copy(tmp_path: Path) -> None:
+    """Cut a complete bag at every region of its file: recovery never fails, never invents."""
+    from stretch_pref.bags.writer import BagWriter
+
+    src = tmp_path / "src"
+    with BagWriter(src, flush_interval_s=1e9) as w:
+        w.add_topic("/stretch/task_state", "std_msgs/msg/String")
+        from stretch_pref.bags.cdr import encode_string
+
+        for i in range(3000):
+            w.write("/stretch/task_state", i * 1000, encode_string(json.dumps({"seq": i})))
+            if i % 500 == 499:
+                w.flush()
+    data = (src / "src.mcap").read_bytes()
+    previous = -1
+    for cut in (len(data) // 7, len(data) // 3, len(data) // 2, len(data) - 100):
+        broken = tmp_path / f"cut{cut}"
+        broken.mkdir()
+        (broken / f"cut{cut}.mcap").write_bytes(data[:cut])
+        result = recover(broken)
+        with open_bag(broken) as b:
+            seqs = [decode_string(m.data) for m in b.messages()]
+        assert len(seqs) == result.messages and len(seqs) % 500 == 0 and len(seqs) >= previous
+        previous = len(seqs)
