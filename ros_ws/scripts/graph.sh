@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Start, watch and stop the stretch_pref node graph: every node its own process.
 #
-#   graph.sh up     [--run-dir DIR] [--domain N] [--params FILE] [--nodes "a b ..."] [-p node.name:=value ...]
+#   graph.sh up     [--run-dir DIR] [--domain N] [--params FILE] [--nodes "a b ..."]
+#                   [--respawn "a b ..."] [-p node.name:=value ...]
 #                   starts the nodes, waits until each announces ready on /pref/status, then
 #                   supervises them in the foreground: Ctrl-C, SIGTERM or `graph.sh down`
 #                   stops them all (recorder last); a node that dies stops the graph and
-#                   makes `up` exit 1, naming it.
+#                   makes `up` exit 1, naming it, unless it is listed in --respawn: then it
+#                   is started again (at most MAX_RESPAWNS times).
 #   graph.sh down   [--run-dir DIR]     stop a running graph (signals its supervisor)
 #   graph.sh status [--run-dir DIR]     which nodes run, with their pids
 #   graph.sh wait-ready [--run-dir DIR] [--timeout S]   block until `up` reports ready
@@ -31,6 +33,8 @@ DOMAIN=${ROS_DOMAIN_ID:-42}
 PARAMS=$REPO/ros_ws/src/stretch_pref/config/graph.yaml
 NODES=$ALL_NODES
 TIMEOUT=60
+RESPAWN=""
+MAX_RESPAWNS=${MAX_RESPAWNS:-5}
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -39,6 +43,7 @@ while [ $# -gt 0 ]; do
     --params) PARAMS=$2; shift 2 ;;
     --nodes) NODES=$2; shift 2 ;;
     --timeout) TIMEOUT=$2; shift 2 ;;
+    --respawn) RESPAWN=$2; shift 2 ;;
     -p) EXTRA+=("$2"); shift 2 ;;
     *) die "unknown option $1" ;;
   esac
@@ -52,7 +57,13 @@ export PYTHONUNBUFFERED=1
 PIDS=$RUN_DIR/pids
 LOGS=$RUN_DIR/logs
 
-alive() { [ -f "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
+running() {  # the pid runs (a zombie, exited but not yet reaped by its parent, does not)
+  local state
+  kill -0 "$1" 2>/dev/null || return 1
+  state=$(awk '{print $3}' "/proc/$1/stat" 2>/dev/null || echo "?")
+  [ "$state" != Z ]
+}
+alive() { [ -f "$1" ] && running "$(cat "$1")"; }
 
 build_cmd() {  # CMD=(the command line of one node, with its parameters)
   local node=$1 kv
@@ -71,13 +82,13 @@ build_cmd() {  # CMD=(the command line of one node, with its parameters)
 stop_pid() {  # SIGINT, then SIGTERM, then SIGKILL, each after a grace period
   local pid=$1 name=$2 sig waited
   for sig in INT TERM KILL; do
-    kill -0 "$pid" 2>/dev/null || return 0
+    running "$pid" || return 0
     kill -s "$sig" "$pid" 2>/dev/null || true
     waited=0
-    while kill -0 "$pid" 2>/dev/null && [ $waited -lt $((STOP_GRACE_S * 10)) ]; do
+    while running "$pid" && [ $waited -lt $((STOP_GRACE_S * 10)) ]; do
       sleep 0.1; waited=$((waited + 1))
     done
-    kill -0 "$pid" 2>/dev/null || return 0
+    running "$pid" || return 0
     echo "graph.sh: $name (pid $pid) ignored SIG$sig" >&2
   done
 }
@@ -91,20 +102,23 @@ stop_all() {  # reverse start order: the recorder, started first, stops last
   done
 }
 
+start_node() {
+  build_cmd "$1"
+  setsid "${CMD[@]}" >>"$LOGS/$1.log" 2>&1 < /dev/null &
+  echo $! > "$PIDS/$1.pid"
+}
+
 up() {
   mkdir -p "$PIDS" "$LOGS"
   if alive "$PIDS/supervisor.pid"; then die "a graph already runs in $RUN_DIR (pid $(cat "$PIDS/supervisor.pid"))"; fi
   echo "$DOMAIN" > "$RUN_DIR/domain"
   echo $$ > "$PIDS/supervisor.pid"
   rm -f "$RUN_DIR/ready" "$RUN_DIR/exit_status"
-  local stopping=0 status=0 node pid
+  local stopping=0 status=0 node pid rc
+  declare -A respawns=()
   trap 'stopping=1' INT TERM
   trap 'stop_all; rm -f "$PIDS/supervisor.pid"' EXIT
-  for node in $NODES; do
-    build_cmd "$node"
-    setsid "${CMD[@]}" >"$LOGS/$node.log" 2>&1 < /dev/null &
-    echo $! > "$PIDS/$node.pid"
-  done
+  for node in $NODES; do start_node "$node"; done
   local t0=$SECONDS
   if ! "$PYTHON" -m stretch_pref.nodes.graph_monitor ready $NODES --timeout "$TIMEOUT" > "$RUN_DIR/ready.json"; then
     echo "graph.sh: not every node became ready within ${TIMEOUT}s: $(cat "$RUN_DIR/ready.json")" >&2
@@ -117,6 +131,12 @@ up() {
       if ! alive "$PIDS/$node.pid"; then
         pid=$(cat "$PIDS/$node.pid" 2>/dev/null || echo "?")
         wait "$pid" 2>/dev/null && rc=0 || rc=$?
+        if [[ " $RESPAWN " == *" $node "* ]] && [ "${respawns[$node]:-0}" -lt "$MAX_RESPAWNS" ]; then
+          respawns[$node]=$(( ${respawns[$node]:-0} + 1 ))
+          echo "graph.sh: node $node (pid $pid) died (exit $rc); respawning (${respawns[$node]}/$MAX_RESPAWNS)" >&2
+          start_node "$node"
+          continue
+        fi
         echo "graph.sh: node $node (pid $pid) died (exit $rc); stopping the graph. Last log lines:" >&2
         tail -n 5 "$LOGS/$node.log" >&2 || true
         status=1; stopping=1; break
@@ -135,8 +155,8 @@ down() {
     local sup; sup=$(cat "$PIDS/supervisor.pid")
     kill -s TERM "$sup"
     local waited=0
-    while kill -0 "$sup" 2>/dev/null && [ $waited -lt $(( (STOP_GRACE_S * 3 + 10) * 10 )) ]; do sleep 0.1; waited=$((waited + 1)); done
-    kill -0 "$sup" 2>/dev/null && die "supervisor $sup did not stop"
+    while running "$sup" && [ $waited -lt $(( (STOP_GRACE_S * 3 + 10) * 10 )) ]; do sleep 0.1; waited=$((waited + 1)); done
+    running "$sup" && die "supervisor $sup did not stop"
   fi
   stop_all  # nodes left by a supervisor that was killed
   echo "graph.sh: stopped ($RUN_DIR)"
