@@ -6,6 +6,7 @@ stopped by pid (graph.sh down, then a check that no process it started is left).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -101,10 +102,8 @@ class Graph:
 
     def stop(self) -> int:
         for node in self.nodes:
-            try:
+            with contextlib.suppress(OSError, ValueError):
                 self._started_pids.add(self.pid(node))
-            except (OSError, ValueError):
-                pass
         subprocess.run(
             [str(GRAPH_SH), "down", "--run-dir", str(self.run_dir)],
             env=graph_env(self.domain),

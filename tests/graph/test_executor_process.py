@@ -64,7 +64,7 @@ def params_for(probe: Probe, seq: int) -> dict:
 
 
 def test_safe_levels_then_the_deployed_policy_then_a_refusal(graph) -> None:
-    g, probe = graph
+    _g, probe = graph
     probe.wait_subscribers("/stretch/task_state")
     probe.publish("/stretch/task_state", state_json(1))
     first = params_for(probe, 1)
@@ -115,7 +115,7 @@ def test_feedback_messages_become_a_validated_context(graph) -> None:
     from stretch_pref.contracts import Context
     from stretch_pref.intake import messages_for_context
 
-    g, probe = graph
+    _g, probe = graph
     ctx = Context.model_validate(
         {
             "request_id": "req-7",
