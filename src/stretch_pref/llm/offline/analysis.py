@@ -272,7 +272,7 @@ def _borrow_scopes(clauses: list[_Clause]) -> None:
             after = [
                 own[k]
                 for k in range(i + 1, len(clauses))
-                if clauses[k].chunk == c.chunk and scope_only(clauses[k])
+                if c.cues.intents and clauses[k].chunk == c.chunk and scope_only(clauses[k])
             ]
             run = before[-1] if before else (after[0] if after else [])
         c.refs = list(run)

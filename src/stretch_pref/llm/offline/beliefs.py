@@ -216,11 +216,37 @@ def _resolve(p: ParamInfo, readings: list[_Reading]) -> tuple[str, str]:
 
 
 def _ordered(p: ParamInfo, rules: list[_Rule], default: str) -> list[_Rule]:
-    """Safest first, then most specific, then as said; no-op rules at the end dropped."""
+    """Safest first, then most specific, then as said. A rule giving the default level only
+    matters where it shadows a later rule; elsewhere it is a no-op and is dropped."""
     rules = sorted(rules, key=lambda r: (p.safety_rank(r.level), -len(r.conds), r.order))
-    while rules and rules[-1].level == default:
-        rules.pop()
-    return rules[:MAX_EXCEPTIONS]
+    kept = [
+        r
+        for k, r in enumerate(rules)
+        if r.level != default
+        or any(
+            later.level != default and not _disjoint(r.conds, later.conds)
+            for later in rules[k + 1 :]
+        )
+    ]
+    return kept[:MAX_EXCEPTIONS]
+
+
+def _disjoint(a: list[Cond], b: list[Cond]) -> bool:
+    """Whether no state can satisfy both conjunctions (a shared variable rules it out)."""
+    for x in a:
+        for y in b:
+            if x.variable != y.variable:
+                continue
+            if x.op in ("eq", "in") and y.op in ("eq", "in"):
+                xs = x.value if isinstance(x.value, list) else [x.value]
+                ys = y.value if isinstance(y.value, list) else [y.value]
+                if not [
+                    v
+                    for v in xs
+                    if v in ys and isinstance(v, bool) == isinstance(ys[ys.index(v)], bool)
+                ]:
+                    return True
+    return False
 
 
 def _say_default(p: ParamInfo, readings: list[_Reading], level: str, note: str) -> str:

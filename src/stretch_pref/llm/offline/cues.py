@@ -97,6 +97,8 @@ _FRAME_WORDS = frozenset(
         "use",
     }
 )
+#: Last words of hedges ("kind of close", "a bit close"): a hedged complaint, not a scope.
+_HEDGE_TAILS = frozenset({"of", "bit", "little", "slightly", "tad", "somewhat", "touch"})
 _LEVEL_NOT = frozenset({"too", "so", "very", "really", "overly", "quite"})
 _FRAMES = (
     "would|i like|love|prefer|rather|want, i would rather, i want|wish, would be better, "
@@ -385,11 +387,10 @@ def _bare_applies(words: Sequence[str], s: int, e: int, family: str) -> bool:
         return False  # "far too fast": an intensifier
     if w == "far" and prev in ("so", "as", "thus", "by") and nxt not in ("away", "off", "from"):
         return False  # "so far"
-    if (
-        family == "distance"
-        and nxt in _FOLLOW_SCOPE
-        and prev not in lexicon.EXCESS_MARKERS | lexicon.EMPHASIS | lexicon.STRONG
-    ):
+    if family == "speed" and words[0] == "i" and not {"it", "robot", "arm", "its"} & set(words[:s]):
+        return False  # "I get tired so quickly": about the person, not the robot
+    markers = lexicon.EXCESS_MARKERS | lexicon.EMPHASIS | lexicon.STRONG | _HEDGE_TAILS
+    if family == "distance" and nxt in _FOLLOW_SCOPE and prev not in markers:
         return False  # "close to me": a scope, not a complaint
     return not (w in ("quick", "fast") and nxt in ("question", "note", "thing", "word", "look"))
 

@@ -137,7 +137,7 @@ TOPIC_WORDS: Final[dict[str, tuple[str, ...]]] = {
 Cue = tuple[str, str, int]
 
 SPEED_CUES: Final[tuple[Cue, ...]] = (
-    ("rushed|rushing|rushy|hurried|hasty|hectic|frantic|frenzied", "excess", +1),
+    ("rushed|rushing|rushes|rush|rushy|hurried|hasty|hectic|frantic|frenzied", "excess", +1),
     ("zoom|zooms|zoomed|zooming|zipped|zipping|zips|whizzed|whizzing|darted|darting", "excess", +1),
     ("raced|racing|speeding|sped|bolted|careening|charging", "excess", +1),
     ("jerky|abrupt|abruptly|sudden|suddenly|jolty|jolting|lurched|lurching", "excess", +1),
@@ -809,6 +809,9 @@ CLAUSE_SUBJECTS: Final[frozenset[str]] = frozenset(
     }
 )
 PROXIMITY: Final[tuple[str, ...]] = (
+    "up to my",
+    "right up to me",
+    "up to where i",
     "near me",
     "close to me",
     "next to me",
@@ -909,6 +912,27 @@ OBJECT_SYNONYMS: Final[dict[str, tuple[str, ...]]] = {
         "silverware",
     ),
 }
+#: A side word next to these is the person's body, not where the robot is ("my right arm").
+BODY_VERBS: Final[frozenset[str]] = frozenset(
+    {"move", "use", "lift", "raise", "feel", "moving", "using", "protect"}
+)
+BODY_PARTS: Final[frozenset[str]] = frozenset(
+    {
+        "arm",
+        "arms",
+        "hand",
+        "hands",
+        "leg",
+        "legs",
+        "foot",
+        "shoulder",
+        "body",
+        "eye",
+        "ear",
+        "knee",
+        "hip",
+    }
+)
 #: Side words to their usual value names.
 SIDE_VALUES: Final[tuple[str, ...]] = ("left", "right", "behind", "front")
 DISTANCE_UNITS: Final[dict[str, float]] = {
@@ -940,7 +964,8 @@ NEAR_RADIUS_M: Final[float] = 1.0
 # the task's phase ids first, then in their descriptions, so another task works too.
 PHASE_CONCEPTS: Final[dict[str, tuple[str, tuple[str, ...]]]] = {
     "approach": (
-        "came|comes|come|coming toward|at|up|over to? me|us|my, came|comes|come|coming to me|us, "
+        "came|comes|come|coming|rushes|rushed|rushing toward|at|up|over to? me|us|my, "
+        "came|comes|come|coming to me|us, "
         "came|comes|come|coming my way, approached|approaching|approach|approaches, "
         "drove|driving|drives|headed|heading|moving|moved|rolled|rolling|came toward|up to? me|my|us, "
         "on its way to me, pulled up, got to me, reached me, arrived|arriving|arrives",

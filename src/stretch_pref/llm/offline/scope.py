@@ -111,22 +111,20 @@ def find_refs(words: Sequence[str], sem: Semantics, blocked: frozenset[int]) -> 
     objects = _object_refs(words, sem, used)
     refs.extend(objects)
     refs.extend(_direct_phase_refs(words, sem, used))
-    # "carrying the cup": the object is the scope, not the whole transport phase
-    refs = [
-        r
-        for r in refs
-        if not (
-            r.kind == "concept"
-            and r.key[0] == "transport"
-            and any(0 <= o.start - r.end <= 2 for o in objects)
-        )
-    ]
+    refs = [r for r in refs if not (r.kind == "side" and _body_side(words, r))]
     near = next((r for r in refs if r.kind == "near"), None)
     if near is not None:
         radius = _radius(words)
         if radius is not None:
             refs[refs.index(near)] = Ref("near", (radius,), near.start, near.end, near.words)
     return sorted(refs, key=lambda r: (r.start, r.kind))
+
+
+def _body_side(words: Sequence[str], r: Ref) -> bool:
+    """ "I can't move my right side", "my left arm": the person's body, not a position."""
+    before = set(words[max(0, r.start - 3) : r.start])
+    after = set(words[r.end : r.end + 2])
+    return bool(before & lexicon.BODY_VERBS or after & lexicon.BODY_PARTS)
 
 
 def _object_refs(words: Sequence[str], sem: Semantics, used: set[int]) -> list[Ref]:
