@@ -1966,7 +1966,7 @@ CUE_WORDS = _all_cue_words()  # type: ignore[misc]
 #: Spoken references to boolean states: (pattern, name anchors of the variable, value).
 BOOL_REFS: Final[tuple[tuple[str, tuple[str, ...], bool], ...]] = (
     (
-        "could|can|did not see it|where it was, out of my? sight|view, outside my view|sight, "
+        "could|can|did not see it, could|can|did not see where it was, out of my? sight|view, outside my view|sight, "
         "behind my back, where i could|can not see it?",
         ("view", "visib", "sight"),
         False,
