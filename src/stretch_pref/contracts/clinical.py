@@ -9,7 +9,7 @@ from __future__ import annotations
 from enum import StrEnum
 from typing import Annotated
 
-from pydantic import Field, StringConstraints
+from pydantic import Field, StringConstraints, model_validator
 
 from stretch_pref.contracts.base import Identifier, LongText, Model, RequestId, Scalar, ShortText
 from stretch_pref.contracts.policy import Op
@@ -114,9 +114,16 @@ class BeliefSet(Model):
     request_id: RequestId
     candidate: int = Field(ge=0, le=1000)
     phases: list[PhaseReasoning] = Field(default_factory=list, max_length=50)
-    beliefs: list[Belief] = Field(min_length=1, max_length=50)
+    beliefs: list[Belief] = Field(default_factory=list, max_length=50)
     backend: ShortText = ""
     model: ShortText = ""
+    error: ShortText = Field(default="", description="Why this candidate's reasoning failed.")
+
+    @model_validator(mode="after")
+    def _beliefs_or_error(self) -> BeliefSet:
+        if not self.beliefs and not self.error:
+            raise ValueError("a belief set needs beliefs (or an error saying why it has none)")
+        return self
 
 
 __all__ = [

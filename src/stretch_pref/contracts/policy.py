@@ -133,6 +133,7 @@ class Candidate(Model):
     )
     backend: ShortText = ""
     model: ShortText = ""
+    error: ShortText = Field(default="", description="Why no policy could be mapped (policy is then empty).")
 
 
 def _shape(root: Any, limit: int) -> tuple[int, int]:

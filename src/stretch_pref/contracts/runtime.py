@@ -69,6 +69,7 @@ class Deployment(Model):
     policy: PolicySet
     vocabulary: Vocabulary
     score: PolicyScore
+    decided_at: float = Field(default=0.0, ge=0, description="Unix time of the decision; an executor ignores older ones.")
 
 
 class ReviewRequired(Model):

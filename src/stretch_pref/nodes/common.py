@@ -18,6 +18,7 @@ from typing import Any, TypeVar
 import rclpy
 from pydantic import BaseModel, ValidationError
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -52,6 +53,16 @@ STREAM = QoSProfile(
     reliability=QoSReliabilityPolicy.RELIABLE,
     durability=QoSDurabilityPolicy.VOLATILE,
 )
+#: The candidate stream: reliable, and kept by its publisher (transient local) so a node
+#: restarted mid-personalization still gets the recent beliefs and candidates. Bounded
+#: (KEEP_LAST 1000, i.e. 100 requests of N=10) rather than KEEP_ALL, so a long-running
+#: publisher's memory stays flat.
+DURABLE = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
 #: The recorder's subscriptions: keep everything it is sent.
 RECORD = QoSProfile(
     history=QoSHistoryPolicy.KEEP_ALL,
@@ -76,13 +87,13 @@ TOPICS: dict[str, Topic] = {
     for t in (
         Topic("/pref/feedback", "std_msgs/msg/String", STREAM, "FeedbackMessage"),
         Topic("/pref/context", "std_msgs/msg/String", LATCHED, "Context"),
-        Topic("/pref/beliefs", "std_msgs/msg/String", STREAM, "BeliefSet"),
-        Topic("/pref/candidates", "std_msgs/msg/String", STREAM, "Candidate"),
+        Topic("/pref/beliefs", "std_msgs/msg/String", DURABLE, "BeliefSet"),
+        Topic("/pref/candidates", "std_msgs/msg/String", DURABLE, "Candidate"),
         Topic("/pref/judgements", "std_msgs/msg/String", STREAM, "Judgement"),
         Topic("/pref/policy", "std_msgs/msg/String", LATCHED, "Deployment"),
         Topic("/pref/review_required", "std_msgs/msg/String", LATCHED, "ReviewRequired"),
         Topic("/pref/selection", "std_msgs/msg/String", LATCHED, "SelectionResult"),
-        Topic("/pref/cancel", "std_msgs/msg/String", STREAM, "Cancel"),
+        Topic("/pref/cancel", "std_msgs/msg/String", LATCHED, "Cancel"),
         Topic("/pref/llm_calls", "std_msgs/msg/String", STREAM, "LLMCallTrace"),
         Topic("/pref/errors", "std_msgs/msg/String", STREAM, "ErrorReport"),
         Topic("/pref/status", "std_msgs/msg/String", LATCHED, "NodeStatus"),
@@ -262,6 +273,12 @@ def declare(
     return value
 
 
+def wall_timer(node: Node, period_s: float, callback: Callable[[], None]) -> Any:
+    """A timer on the steady clock: it fires with use_sim_time too, even with no /clock
+    (node bookkeeping such as timeouts must not wait for the simulator)."""
+    return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
 def startup_errors(node: Node) -> list[str]:
     return list(node.__dict__.get("_stretch_startup_errors", []))
 
@@ -312,6 +329,7 @@ def run_node(
 
 __all__ = [
     "CLOCK",
+    "DURABLE",
     "LATCHED",
     "MAX_JSON_BYTES",
     "RECORD",
@@ -329,4 +347,5 @@ __all__ = [
     "qos_of",
     "run_node",
     "startup_errors",
+    "wall_timer",
 ]

@@ -36,6 +36,7 @@ from stretch_pref.nodes.common import (
     json_subscription,
     run_node,
     startup_errors,
+    wall_timer,
 )
 
 
@@ -68,7 +69,7 @@ class FeedbackIntake(Node):
         self.context_pub = JsonPublisher(self, "/pref/context")
         json_subscription(self, "/pref/feedback", FeedbackMessage, self.on_feedback, self.errors)
         if self.idle_s > 0:
-            self.create_timer(min(1.0, self.idle_s / 2), self._submit_idle)
+            wall_timer(self, min(1.0, self.idle_s / 2), self._submit_idle)
         if context_file:
             self._publish_file(context_file)
         self.status.announce("ready")

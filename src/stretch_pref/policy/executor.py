@@ -40,6 +40,10 @@ class ExecutorCore:
 
     def deploy(self, deployment: Deployment) -> CompiledPolicy:
         """Check and install a deployment; NotDeployable (and nothing changes) if it fails."""
+        if self.deployment is not None and deployment.decided_at < self.deployment.decided_at:
+            raise NotDeployable(
+                f"request {deployment.request_id} was decided before the deployed {self.deployment.request_id}"
+            )
         actual = deployment.policy.policy_id()
         if deployment.policy_id != actual:
             raise NotDeployable(
