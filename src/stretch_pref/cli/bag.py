@@ -49,6 +49,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=1.0,
         help="seconds between creating the publishers and the first message (discovery)",
     )
+    play.add_argument(
+        "--wait-subscribers",
+        type=int,
+        default=0,
+        metavar="N",
+        help="after --delay, wait (up to 30 s) until every played topic has N subscribers",
+    )
     play.set_defaults(func=run_play)
 
     rp = bag_sub.add_parser(
@@ -135,6 +142,7 @@ def run_play(args: argparse.Namespace) -> int:
         loop=args.loop,
         clock_hz=args.clock,
         delay_s=args.delay,
+        wait_subscribers=args.wait_subscribers,
     )
 
 

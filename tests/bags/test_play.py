@@ -1,0 +1,118 @@
+"""`bag play` into a live graph, recorded again by a second recorder: the same messages in
+the same order, with the recorded gaps scaled by --rate; latched topics stay latched."""
+
+from __future__ import annotations
+
+import itertools
+import signal
+import statistics
+import time
+from pathlib import Path
+
+import pytest
+
+from stretch_pref.bags import open_bag
+
+from .conftest import CLI, Graph
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+GAPS_MS = "20,60,120,40"  # a cycle of uneven gaps: timing errors cannot hide in a steady rate
+COUNT = 24
+WAIT = ("--delay", "0.2", "--wait-subscribers", "1")  # start once the recorder is matched
+
+
+@pytest.fixture(scope="module")
+def source_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    tmp = tmp_path_factory.mktemp("play_source")
+    g = Graph(85, tmp)
+    try:
+        rec = g.recorder(tmp / "source")
+        pub = g.publisher(
+            *("--count", str(COUNT), "--gaps-ms", GAPS_MS, "--latched", "2"),
+            *("--topics", "/stretch/task_state,/odom"),
+        )
+        assert pub.wait(60) == 0, pub.text()
+        rec.signal(signal.SIGINT)
+        assert rec.wait(20) == 0
+    finally:
+        g.stop_all()
+    return tmp / "source"
+
+
+def _times(bag: Path, topics: tuple[str, ...]) -> list[tuple[str, int, bytes]]:
+    with open_bag(bag) as b:
+        return [(m.topic, m.log_ns, m.data) for m in b.messages(topics)]
+
+
+@pytest.mark.parametrize(("rate", "domain"), [(1.0, 86), (5.0, 87)])
+def test_play_reproduces_sequence_and_timing(
+    source_bag: Path, graph_factory, tmp_path: Path, rate: float, domain: int
+) -> None:
+    g = graph_factory(domain)
+    rec = g.recorder(tmp_path / "replayed")
+    player = g.start(
+        "player",
+        [*CLI, "bag", "play", str(source_bag), "--rate", str(rate), *WAIT],
+    )
+    assert player.wait(60) == 0, player.text()
+    time.sleep(0.3)
+    rec.signal(signal.SIGINT)
+    assert rec.wait(20) == 0
+    streams = ("/stretch/task_state", "/odom")
+    original = _times(source_bag, streams)
+    replayed = _times(tmp_path / "replayed", streams)
+    for topic in streams:  # each topic's messages, byte for byte, in order
+        assert [d for t, _, d in replayed if t == topic] == [
+            d for t, _, d in original if t == topic
+        ]
+    # across topics, order is what the rmw delivers: the same but for near-simultaneous pairs
+    misplaced = sum(a != b for (a, _, _), (b, _, _) in zip(replayed, original, strict=True))
+    assert misplaced <= len(original) // 5
+    with open_bag(tmp_path / "replayed") as b:
+        assert b.topics["/pref/policy"].count == 2  # the latched ones, re-latched
+        assert b.topics["/pref/policy"].qos[0].durability.name == "TRANSIENT_LOCAL"
+    # the gaps between task states, scaled by the rate
+    orig = [ns for t, ns, _ in original if t == "/stretch/task_state"]
+    new = [ns for t, ns, _ in replayed if t == "/stretch/task_state"]
+    want = [(b - a) / 1e9 / rate for a, b in itertools.pairwise(orig)]
+    got = [(b - a) / 1e9 for a, b in itertools.pairwise(new)]
+    errors = sorted(abs(w - x) for w, x in zip(want, got, strict=True))
+    assert statistics.median(errors) < 0.004, errors
+    assert errors[int(0.9 * len(errors))] < 0.015, errors
+    total_want, total_got = (orig[-1] - orig[0]) / 1e9 / rate, (new[-1] - new[0]) / 1e9
+    assert abs(total_got - total_want) < 0.03 * total_want + 0.02
+
+
+def test_play_stops_cleanly_on_ctrl_c_and_serves_clock(
+    source_bag: Path, graph_factory, tmp_path: Path
+) -> None:
+    with open_bag(source_bag) as b:
+        first = next(b.messages(["/stretch/task_state"])).log_ns
+        start_s = (first - b.start_ns) / 1e9 - 0.01  # skip the wait before streaming began
+    g = graph_factory(88)
+    rec = g.recorder(tmp_path / "clocked", "topics:=[/clock, /stretch/task_state, /pref/policy]")
+    player = g.start(
+        "player",
+        [
+            *(*CLI, "bag", "play", str(source_bag), "--loop", "--clock", "50", *WAIT),
+            *("--start", f"{start_s:.3f}", "--topics", "/stretch/task_state", "/pref/policy"),
+        ],
+    )
+    player.wait_for("matched")
+    time.sleep(3.5)  # a loop lasts ~1.5 s
+    player.signal(signal.SIGINT)
+    assert player.wait(10) == 0, player.text()
+    assert "interrupted" in player.text()
+    rec.signal(signal.SIGINT)
+    assert rec.wait(20) == 0
+    with open_bag(tmp_path / "clocked") as b:
+        clocks = [b.decode(m).clock for m in b.messages(["/clock"])]
+        states = b.topics["/stretch/task_state"].count
+        latched = b.topics["/pref/policy"].count
+    assert latched >= 2  # published before --start, caught up at the start of each loop
+    assert states > COUNT  # it looped
+    assert len(clocks) > 100  # ~50 Hz for more than 3.5 s
+    stamps = [c.sec + c.nanosec / 1e9 for c in clocks]
+    backwards = sum(1 for a, b in itertools.pairwise(stamps) if b < a)
+    assert backwards <= states // COUNT  # monotonic, except where a new loop starts over
