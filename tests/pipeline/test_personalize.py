@@ -323,3 +323,12 @@ def test_settings_are_checked(fake: FakeProvider) -> None:
 def test_sync_entry_point(fake: FakeProvider) -> None:
     r = run_personalization(context(), Settings(model="fake/m", n_candidates=2))
     assert r.status == "deployed"
+
+
+def test_the_context_can_ask_for_its_number_of_candidates(fake: FakeProvider) -> None:
+    ctx = context(n_candidates=3)
+    run = asyncio.run(personalize(ctx, Settings(model="fake/m", early_stop=False)))
+    assert run.result.selection.n_requested == 3
+    assert {c.candidate for c in fake.stats.calls} == {0, 1, 2}
+    explicit = asyncio.run(personalize(ctx, Settings(model="fake/m", n_candidates=2)))
+    assert explicit.result.selection.n_requested == 2

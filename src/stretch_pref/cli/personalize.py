@@ -57,7 +57,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--api-base", help="base URL of an OpenAI-compatible server for --model")
     p.add_argument("--judge-api-base", help="base URL of an OpenAI-compatible server for the judge")
     p.add_argument(
-        "-n", "--candidates", type=_positive_int, default=10, help="candidates N (default 10)"
+        "-n",
+        "--candidates",
+        type=_positive_int,
+        help="candidates N (default: the context's n_candidates, else 10)",
     )
     p.add_argument(
         "--window",
@@ -186,13 +189,14 @@ def run(args: argparse.Namespace) -> int:
     from stretch_pref.pipeline.settings import Settings
 
     traces: list[LLMCallTrace] = []
-    progress = Progress(sys.stderr, args.candidates) if sys.stderr.isatty() else None
+    n = args.candidates or context.n_candidates or 10
+    progress = Progress(sys.stderr, n) if sys.stderr.isatty() else None
     settings = Settings(
         model=args.model,
         judge_model=args.judge_model,
         api_base=args.api_base,
         judge_api_base=args.judge_api_base,
-        n_candidates=args.candidates,
+        n_candidates=n,
         candidate_window=args.window,
         max_concurrency=args.concurrency,
         early_stop=not args.no_early_stop,

@@ -19,7 +19,7 @@ from stretch_pref.pipeline.judge import judge_candidate
 from stretch_pref.pipeline.mapping import map_policy
 from stretch_pref.pipeline.reasoning import reason
 from stretch_pref.pipeline.runenv import RunEnv
-from stretch_pref.pipeline.settings import ProgressEvent
+from stretch_pref.pipeline.settings import DEFAULT_N, ProgressEvent
 from stretch_pref.policy.selection import early_winner
 
 
@@ -75,7 +75,7 @@ async def run_candidate(env: RunEnv, index: int) -> CandidateOutcome:
 
 
 async def run_candidates(env: RunEnv) -> CandidatesRun:
-    n = env.settings.n_candidates
+    n = env.settings.n_candidates or DEFAULT_N
     window = asyncio.Semaphore(min(n, env.settings.candidate_window or n))
     run = CandidatesRun()
 

@@ -17,14 +17,13 @@ from pathlib import Path
 
 from stretch_pref.contracts import Context, Judgement, LLMCallTrace, LLMUsage, PersonalizationResult
 from stretch_pref.errors import InputError
-from stretch_pref.llm.gateway import Gateway, ModelSpec, RetryPolicy
+from stretch_pref.llm.gateway import Gateway
 from stretch_pref.llm.lite import litellm
 from stretch_pref.llm.providers import register_offline
 from stretch_pref.llm.replay import ReplayStore
 from stretch_pref.pipeline.candidates import CandidatesRun, calls_per_candidate, run_candidates
-from stretch_pref.pipeline.prompts import PromptSet
-from stretch_pref.pipeline.runenv import RunEnv
-from stretch_pref.pipeline.settings import Settings
+from stretch_pref.pipeline.env import make_env, make_gateway, model_specs
+from stretch_pref.pipeline.settings import DEFAULT_N, Settings
 from stretch_pref.policy.checker import to_policy_set
 from stretch_pref.policy.selection import select
 
@@ -110,48 +109,21 @@ async def personalize(
     if request_id is None and replay is not None and len(replay.request_ids) == 1:
         request_id = replay.request_ids[0]  # the recorded prompts carry the recorded id
     request_id = request_id or uuid.uuid4().hex[:16]
-    reasoning = ModelSpec(
-        model=settings.reasoning_model,
-        api_base=settings.api_base,
-        timeout_s=settings.timeout_s,
-        temperature=settings.temperature,
-        seed=settings.seed,
-        max_tokens=settings.max_tokens,
+    settings = dataclasses.replace(
+        settings, n_candidates=settings.n_candidates or context.n_candidates or DEFAULT_N
     )
-    judge = None
-    if settings.judge_model:
-        judge = ModelSpec(
-            model=settings.judge_model,
-            api_base=settings.judge_api_base,
-            timeout_s=settings.timeout_s,
-            temperature=settings.temperature,
-            seed=settings.seed,
-            max_tokens=settings.max_tokens,
-        )
     if replay is None:
+        reasoning, judge = model_specs(settings)
         ensure_provider(reasoning.model)
         if judge is not None:
             ensure_provider(judge.model, option="--judge-model")
     if gateway is None:
-        gateway = Gateway(
-            max_concurrency=settings.max_concurrency,
-            retry=RetryPolicy(
-                max_retries=settings.max_retries,
-                max_reasks=settings.max_reasks,
-                backoff_s=settings.backoff_s,
-            ),
-            on_trace=settings.on_trace,
-            replay=replay,
-            jitter_seed=settings.seed,
-        )
-    try:
-        prompts = PromptSet(settings.prompts_dir)
-    except FileNotFoundError as exc:
-        raise InputError(str(exc)) from exc
-    env = RunEnv(context, request_id, gateway, prompts, reasoning, judge, settings)
+        gateway = make_gateway(settings, replay=replay)
+    context = context.model_copy(update={"request_id": request_id})
+    env = make_env(context, settings, gateway)
     first_trace = len(gateway.traces)
     run: CandidatesRun = await run_candidates(env)
-    n = settings.n_candidates
+    n = env.settings.n_candidates or DEFAULT_N
     judgements: list[Judgement | None] = [
         run.outcomes[i].judgement if i in run.outcomes else None for i in range(n)
     ]

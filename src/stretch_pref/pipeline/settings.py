@@ -14,6 +14,8 @@ from typing import Any
 from stretch_pref.contracts.policy import MAX_TREE_DEPTH
 
 OFFLINE_MODEL = "offline/otpf-rules"
+#: Candidates when neither the settings nor the context say (the paper's N).
+DEFAULT_N = 10
 
 
 @dataclass(frozen=True)
@@ -33,7 +35,8 @@ class Settings:
     """Everything ``run_personalization`` needs besides the context.
 
     ``model`` None means the built-in offline backend (not an LLM). ``judge_model`` None
-    means the deterministic checker judges alone. ``candidate_window`` bounds how many
+    means the deterministic checker judges alone. ``n_candidates`` None takes the context's
+    (else 10). ``candidate_window`` bounds how many
     candidates are in flight (None: all N at once, the fastest wall time; smaller saves
     calls when an early candidate is perfect). ``max_concurrency`` bounds LLM calls in
     flight across all candidates.
@@ -43,7 +46,7 @@ class Settings:
     judge_model: str | None = None
     api_base: str | None = None
     judge_api_base: str | None = None
-    n_candidates: int = 10
+    n_candidates: int | None = None  # None: the context's n_candidates, else DEFAULT_N
     candidate_window: int | None = None
     max_concurrency: int = 16
     early_stop: bool = True
@@ -67,7 +70,7 @@ class Settings:
 
     def validate(self) -> None:
         """Raise ValueError for settings no run can use."""
-        if not 1 <= self.n_candidates <= 1000:
+        if self.n_candidates is not None and not 1 <= self.n_candidates <= 1000:
             raise ValueError("the number of candidates must be between 1 and 1000")
         if self.candidate_window is not None and self.candidate_window < 1:
             raise ValueError("the candidate window must be at least 1")
