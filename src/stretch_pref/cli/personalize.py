@@ -81,6 +81,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-early-stop", action="store_true", help="run every candidate to the end")
     p.add_argument("--replay", help="re-run from recorded LLM calls (a JSONL trace); no new call")
     p.add_argument("--trace-out", help="write every LLM call as JSONL (for audit and --replay)")
+    p.add_argument("--prompts-dir", help="prompt templates (default: the repository's prompts/)")
     p.add_argument("--request-id", help="request id (default: the context's, or a new one)")
     p.add_argument("--quiet", action="store_true", help="no summary")
     p.set_defaults(func=run)
@@ -206,6 +207,7 @@ def run(args: argparse.Namespace) -> int:
         temperature=args.temperature,
         seed=args.seed,
         request_id=args.request_id,
+        prompts_dir=args.prompts_dir,
         replay=args.replay,
         on_trace=traces.append,
         on_event=progress,

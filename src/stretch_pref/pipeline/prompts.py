@@ -34,7 +34,10 @@ class PromptSet:
     def __init__(self, directory: str | Path | None = None) -> None:
         self.directory = prompts_dir(directory)
         if not self.directory.is_dir():
-            raise FileNotFoundError(f"prompts directory {self.directory} does not exist")
+            raise FileNotFoundError(
+                f"prompts directory {self.directory} does not exist "
+                f"(set {ENV_VAR} or --prompts-dir to the repository's prompts/)"
+            )
         self.env = SandboxedEnvironment(
             loader=jinja2.FileSystemLoader(str(self.directory)),
             undefined=jinja2.StrictUndefined,
