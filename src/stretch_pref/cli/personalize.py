@@ -146,8 +146,10 @@ def summary(prun: Any, out: Path) -> str:
         f"candidates: {judged}/{sel.n_requested} judged"
         + (f", {len(prun.cancelled)} cancelled by early stop" if prun.cancelled else "")
     )
+    offline_only = r.usage.backends == ["offline"]
+    what = "calls to the offline backend (not an LLM)" if offline_only else "LLM calls"
     lines.append(
-        f"LLM calls: {r.usage.calls} ({', '.join(r.usage.backends) or 'none'}), "
+        f"{what}: {r.usage.calls} ({', '.join(r.usage.backends) or 'none'}), "
         f"tokens: {tokens} ({r.usage.prompt_tokens} prompt + {r.usage.completion_tokens} "
         f"completion)" + (f", calls saved: {prun.calls_saved}" if prun.calls_saved else "")
     )
