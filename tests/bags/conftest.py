@@ -139,3 +139,19 @@ def run_cli(
     return subprocess.run(
         [*CLI, *args], capture_output=True, text=True, env=env, timeout=timeout, check=False
     )
+
+
+@pytest.fixture(scope="session")
+def scenario_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, int]]:
+    """A whole run (tests/bags/scenario.py) through the real recorder: (bag, published)."""
+    tmp = tmp_path_factory.mktemp("scenario")
+    g = Graph(80, tmp)
+    try:
+        rec = g.recorder(tmp / "run")
+        run = g.start("scenario", [PYTHON, str(HERE / "scenario.py")])
+        assert run.wait(90) == 0, run.text()
+        rec.signal(signal.SIGINT)
+        assert rec.wait(20) == 0, rec.text()
+    finally:
+        g.stop_all()
+    return tmp / "run", run.json_lines()[-1]["published"]

@@ -4,7 +4,6 @@ rclpy process (tests/bags/scenario.py) through the real recorder."""
 from __future__ import annotations
 
 import json
-import signal
 from pathlib import Path
 
 import pytest
@@ -15,27 +14,12 @@ from stretch_pref.contracts import ReviewRequired
 from stretch_pref.fileio import load_policy_file
 from stretch_pref.policy.engine import CompiledPolicy
 
-from .conftest import HERE, PYTHON, Graph, run_cli
+from .conftest import HERE, run_cli
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 POLICY_A = HERE / "data" / "policy_a.json"
 POLICY_B = HERE / "data" / "policy_b.json"  # A with one leaf planted: see test below
-
-
-@pytest.fixture(scope="session")
-def scenario_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, int]]:
-    tmp = tmp_path_factory.mktemp("scenario")
-    g = Graph(80, tmp)
-    try:
-        rec = g.recorder(tmp / "run")
-        run = g.start("scenario", [PYTHON, str(HERE / "scenario.py")])
-        assert run.wait(90) == 0, run.text()
-        rec.signal(signal.SIGINT)
-        assert rec.wait(20) == 0, rec.text()
-    finally:
-        g.stop_all()
-    return tmp / "run", run.json_lines()[-1]["published"]
 
 
 def test_info_counts_match_what_was_published(scenario_bag) -> None:
