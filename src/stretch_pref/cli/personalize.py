@@ -14,6 +14,7 @@ import argparse
 import os
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -111,13 +112,16 @@ class Progress:
         elif event.kind == "early_stop":
             self.where.clear()
         now = time.monotonic()
-        if now - self.last < 0.05 and event.kind not in ("candidate", "early_stop"):
+        if now - self.last < 0.02 and event.kind not in ("candidate", "early_stop"):
             return
         self.last = now
-        running = ", ".join(f"#{i} {w}" for i, w in sorted(self.where.items())[:3])
-        more = f" (+{len(self.where) - 3})" if len(self.where) > 3 else ""
+        groups = Counter(self.where.values()).most_common()
+        running = ", ".join(f"{count}x {where}" for where, count in groups[:2])
+        more = f" (+{len(groups) - 2} more)" if len(groups) > 2 else ""
         perfect = sum(1 for d in self.done.values() if "perfect" in d)
-        line = f"candidates {len(self.done)}/{self.n} judged, {perfect} perfect | {running}{more}"
+        line = f"judged {len(self.done)}/{self.n}, {perfect} perfect" + (
+            f" | running: {running}{more}" if running else ""
+        )
         self.stream.write("\r\x1b[K" + line[:200])
         self.stream.flush()
 
