@@ -74,9 +74,14 @@ def main() -> int:
             pub.publish(_message(topic, seq, pad))
         next_t += gap
         time.sleep(max(0.0, next_t - time.monotonic()))
+    elapsed = time.time() - started
     for pub in [*pubs.values(), latched, context]:
         pub.wait_for_all_acked(rclpy.duration.Duration(seconds=5))
-    summary = {"counts": {t: args.count for t in topics}, "latched": args.latched}
+    summary = {
+        "counts": {t: args.count for t in topics},
+        "latched": args.latched,
+        "elapsed_s": round(elapsed, 4),
+    }
     print(json.dumps(summary), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
