@@ -332,3 +332,14 @@ def test_the_context_can_ask_for_its_number_of_candidates(fake: FakeProvider) ->
     assert {c.candidate for c in fake.stats.calls} == {0, 1, 2}
     explicit = asyncio.run(personalize(ctx, Settings(model="fake/m", n_candidates=2)))
     assert explicit.result.selection.n_requested == 2
+
+
+def test_a_window_moves_on_past_faulty_candidates(fake: FakeProvider) -> None:
+    fake.behaviour = mapping_with(bad_level, [0, 1, 2])
+    fake.latency_s = 0.002
+    run = go(n=10, candidate_window=2)
+    r = run.result
+    assert r.status == "deployed" and r.selection.selected == 3
+    called = {c.candidate for c in fake.stats.calls}
+    assert {0, 1, 2, 3} <= called and called <= {0, 1, 2, 3, 4}
+    assert set(range(5, 10)) <= set(run.cancelled)
