@@ -18,7 +18,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 PUBLISH = REPO / "tests" / "bags" / "publish.py"
-DOMAIN = "89"
+DOMAIN = "79"  # outside the tests' 80-89, so a benchmark never meets a test graph
 SIZE = 2000  # padding: each message is ~2 KB of JSON
 RATES = (500, 1000, 2000, 4000, 8000)
 SECONDS = 3.0

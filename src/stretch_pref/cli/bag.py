@@ -7,6 +7,9 @@
 - replay-policy: the recorded task states through another policy set, offline; where and
   how its decisions differ from the recorded interaction parameters. Exit 0 when none
   differ, 1 when some do (like diff).
+- rerun: the recorded personalization again, from the recorded context and LLM calls:
+  exit 0 when the same policy comes out byte for byte, 1 when not; --model M runs the
+  context on another model instead, to compare.
 - recover: make a bag whose recorder was killed readable again.
 """
 
@@ -65,6 +68,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     rp.add_argument("--policy", required=True, help="policy set JSON/YAML or a personalize output")
     rp.add_argument("--json", action="store_true", help="print the comparison as JSON")
     rp.set_defaults(func=run_replay_policy)
+
+    rr = bag_sub.add_parser(
+        "rerun", help="re-run a recorded personalization (recorded LLM calls, or --model)"
+    )
+    rr.add_argument("bag", help="bag directory")
+    rr.add_argument("--request", help="request_id to re-run (default: the last recorded)")
+    rr.add_argument("--model", help="run the context on this model instead of replaying")
+    rr.add_argument("--judge-model", help="LLM judge for the rerun (default: the checker)")
+    rr.add_argument("--out", help="also write the rerun's result (JSON) here")
+    rr.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    rr.set_defaults(func=run_rerun)
 
     rec = bag_sub.add_parser("recover", help="make a bag whose recorder was killed readable")
     rec.add_argument("bag", help="bag directory")
@@ -166,3 +180,18 @@ def run_replay_policy(args: argparse.Namespace) -> int:
         result = compare(bag, compiled)
     print(json.dumps(result, indent=2) if args.json else format_comparison(result))
     return 1 if result["differing_states"] else 0
+
+
+def run_rerun(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from stretch_pref.bags import open_bag
+    from stretch_pref.bags.rerun import format_rerun, recorded_run, rerun
+
+    with open_bag(args.bag) as bag:
+        recorded = recorded_run(bag, args.request)
+    report, result = rerun(recorded, model=args.model, judge_model=args.judge_model)
+    if args.out:
+        Path(args.out).write_text(result.model_dump_json(indent=2) + "\n", encoding="utf-8")
+    print(json.dumps(report, indent=2) if args.json else format_rerun(report))
+    return 0 if report["reproduced"] else 1
