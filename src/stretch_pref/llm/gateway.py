@@ -211,11 +211,14 @@ class Gateway:
         phase: str | None = None,
         candidate: int | None = None,
         validate: Callable[[T], None] | None = None,
+        schema: type[BaseModel] | None = None,
     ) -> T:
         """A validated ``output`` for ``messages``, or one LLMCallError after bounded tries.
 
         ``validate`` adds semantic checks (a level that exists, a variable that exists); a
-        ValueError from it is re-asked like a schema error.
+        ValueError from it is re-asked like a schema error. ``schema`` is what the model is
+        asked for as ``response_format`` when it should be stricter than ``output`` (the
+        reply is always parsed as ``output``).
         """
         convo: Messages = [{"role": m["role"], "content": m["content"]} for m in messages]
         where = {"step": step, "model": spec.model, "phase": phase, "candidate": candidate}
@@ -237,7 +240,9 @@ class Gateway:
             }
             sent: list[float] = []  # when the call left the queue: latency excludes waiting
             try:
-                content, usage, backend = await self._send(spec, output, convo, key, where, sent)
+                content, usage, backend = await self._send(
+                    spec, schema or output, convo, key, where, sent
+                )
             except asyncio.CancelledError:
                 t0 = sent[0] if sent else t0
                 # Cancelled in flight (early stop) is recorded; a call still queued never was sent.

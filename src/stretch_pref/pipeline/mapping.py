@@ -1,7 +1,8 @@
 """Step 2, policy mapping: the merged belief list becomes a draft policy set.
 
-The reply is parsed as a PolicyDraft (any tree shape): a structurally broken tree is not a
-reason to re-ask but a fault the checker counts, as the paper's judge does.
+The model is asked for typed trees (``wire.policy_wire_model``); the reply is parsed as a
+PolicyDraft (any tree shape): a structurally broken tree is not a reason to re-ask but a
+fault the checker counts, as the paper's judge does.
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 from stretch_pref.contracts import BeliefSet, PolicyDraft
 from stretch_pref.pipeline.runenv import RunEnv
 from stretch_pref.pipeline.settings import ProgressEvent
+from stretch_pref.pipeline.wire import policy_wire_model
 
 
 def mapping_inputs(env: RunEnv, beliefs: BeliefSet) -> dict[str, object]:
@@ -32,4 +34,5 @@ async def map_policy(env: RunEnv, beliefs: BeliefSet) -> PolicyDraft:
         PolicyDraft,
         spec=env.reasoning,
         candidate=beliefs.candidate,
+        schema=policy_wire_model(env.context.vocabulary(), env.settings.max_depth),
     )

@@ -47,6 +47,7 @@ class RunEnv:
         candidate: int,
         phase: str | None = None,
         validate: Callable[[T], None] | None = None,
+        schema: type[BaseModel] | None = None,
     ) -> T:
         """Render ``step``'s prompts for ``inputs`` and get a validated ``output``."""
         messages = self.prompts.render(step, inputs)
@@ -59,4 +60,5 @@ class RunEnv:
             phase=phase,
             candidate=candidate,
             validate=validate,
+            schema=schema,
         )
