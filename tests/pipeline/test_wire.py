@@ -9,11 +9,16 @@ from typing import Any
 import pytest
 from pydantic import ValidationError
 
-from stretch_pref.llm.fake import FakeProvider, belief_tree
+from stretch_pref.llm.fake import FakeProvider, belief_tree, valid_reply
 from stretch_pref.llm.providers import register_provider
 from stretch_pref.pipeline.personalize import personalize
 from stretch_pref.pipeline.settings import Settings
-from stretch_pref.pipeline.wire import policy_wire_model
+from stretch_pref.pipeline.wire import (
+    beliefs_wire_model,
+    judge_wire_model,
+    policy_wire_model,
+    profile_wire_model,
+)
 
 from .helpers import context
 
@@ -97,4 +102,45 @@ def test_mapping_asks_the_model_for_the_typed_trees(fake: FakeProvider) -> None:
     assert formats["mapping"]["name"] == "PolicyWire"
     text = json.dumps(formats["mapping"]["schema"])
     assert '"user_side"' in text and '"ludicrous"' not in text and "Decision8" in text
-    assert formats["belief"]["name"] == "PhaseBeliefs"
+    assert formats["belief"]["name"] == "PhaseBeliefsWire"
+    assert formats["profile"]["name"] == "OccupationalProfileWire"
+    belief = json.dumps(formats["belief"]["schema"])
+    assert '"distance_to_user_m"' in belief and '"return_home"' in belief  # the last phase
+
+
+def test_the_fake_replies_fit_every_wire_model(fake: FakeProvider) -> None:
+    """Every valid reply the pipeline accepts must also be expressible in its wire model."""
+    vocab = context().vocabulary()
+    asyncio.run(
+        personalize(context(), Settings(model="fake/m", n_candidates=1, judge_model="fake/j"))
+    )
+    for call in fake.stats.calls:
+        reply = valid_reply(call.inputs)
+        if call.step == "profile":
+            profile_wire_model(call.phase or "").model_validate(reply)
+        elif call.step == "belief":
+            for b in reply["beliefs"]:
+                b["phase"] = call.phase
+            beliefs_wire_model(vocab, call.phase or "").model_validate(reply)
+        elif call.step == "judge":
+            judge_wire_model(vocab).model_validate(reply)
+
+
+def test_wire_models_refuse_names_outside_the_vocabulary() -> None:
+    vocab = context().vocabulary()
+    because = {"text": "t", "domains": ["client_factors"]}
+    bad = {
+        "beliefs": [
+            {
+                "parameter": "volume",
+                "default": "low",
+                "exceptions": [],
+                "because": because,
+                "phase": "retreat",
+            }
+        ]
+    }
+    with pytest.raises(ValidationError):
+        beliefs_wire_model(vocab, "retreat").model_validate(bad)
+    with pytest.raises(ValidationError):
+        profile_wire_model("retreat").model_validate({"phase": "grasp_object", "entries": []})

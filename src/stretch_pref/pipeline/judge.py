@@ -21,6 +21,7 @@ from stretch_pref.contracts import (
 from stretch_pref.llm.errors import LLMCallError
 from stretch_pref.pipeline.runenv import RunEnv
 from stretch_pref.pipeline.settings import ProgressEvent
+from stretch_pref.pipeline.wire import judge_wire_model
 from stretch_pref.policy.checker import check
 from stretch_pref.policy.selection import combine
 
@@ -85,6 +86,7 @@ async def judge_candidate(env: RunEnv, candidate: int, draft: PolicyDraft) -> Ju
                 spec=env.judge,
                 candidate=candidate,
                 validate=judge_validator(vocab),
+                schema=judge_wire_model(vocab),
             )
             llm = llm_score(reply, vocab, env.judge.model)
         except LLMCallError as exc:

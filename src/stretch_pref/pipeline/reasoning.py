@@ -24,6 +24,7 @@ from stretch_pref.contracts import (
 )
 from stretch_pref.pipeline.runenv import RunEnv
 from stretch_pref.pipeline.settings import ProgressEvent
+from stretch_pref.pipeline.wire import beliefs_wire_model, profile_wire_model
 from stretch_pref.policy.domains import condition_fault
 
 
@@ -155,6 +156,7 @@ async def reason(env: RunEnv, candidate: int) -> BeliefSet:
             candidate=candidate,
             phase=phase.id,
             validate=profile_validator(phase.id),
+            schema=profile_wire_model(phase.id),
         )
         belief_inputs = {
             "step": "belief",
@@ -172,6 +174,7 @@ async def reason(env: RunEnv, candidate: int) -> BeliefSet:
             candidate=candidate,
             phase=phase.id,
             validate=beliefs_validator(vocab),
+            schema=beliefs_wire_model(vocab, phase.id),
         )
         inferred = [
             b if b.phase else b.model_copy(update={"phase": phase.id}) for b in reply.beliefs
