@@ -1,6 +1,7 @@
 """A real rclpy process that plays one whole run of the graph, for bag fixtures.
 
-    python scenario.py [--policy POLICY] [--rate-hz 20] [--phase-s 0.8]
+    python scenario.py [--policy POLICY | --context CONTEXT [-n N] [--result-out FILE]]
+                       [--rate-hz 20] [--phase-s 0.8]
 
 It stands in for the node graph while a recorder listens: a personalization (feedback,
 context, beliefs, two candidates with their LLM calls, judgements, cancel, selection,
@@ -8,6 +9,9 @@ deployment, one rejected input), then the meal task: task states through the sev
 phases at ``rate-hz``, each answered by interaction parameters from the deployed policy
 through the real decision-tree engine, notifications, joint states, odometry and /clock.
 Every payload is built from the contract models, so it is what the real nodes publish.
+With ``--context`` the personalization is real: the pipeline runs in process on the
+offline backend and its context, LLM calls, judgements, selection and deployment are
+published (a bag that ``bag rerun`` reproduces); the task then runs that policy.
 It prints one JSON line with what it published, per topic.
 """
 
@@ -86,6 +90,43 @@ class Scenario(Node):
                 raise SystemExit("scenario: no recorder matched")
             time.sleep(0.02)
         time.sleep(0.3)
+
+
+def personalize_for_real(node: Scenario, context_path: Path, n: int, out: str) -> CompiledPolicy:
+    """The real pipeline (offline backend) in process; publish what the graph would."""
+    from stretch_pref.fileio import load_context
+    from stretch_pref.pipeline.personalize import run_personalization
+    from stretch_pref.pipeline.settings import Settings
+
+    context = load_context(context_path).model_copy(update={"request_id": REQUEST})
+    traces: list[LLMCallTrace] = []
+    result = run_personalization(context, Settings(n_candidates=n, on_trace=traces.append))
+    if result.policy is None:
+        raise SystemExit(f"scenario: {context_path} was flagged for review; pick another")
+    if out:
+        Path(out).write_text(result.model_dump_json(indent=2) + "\n", encoding="utf-8")
+    for utt in context.feedback:
+        node.send("/pref/feedback", utt)
+    node.send("/pref/context", context)
+    for trace in traces:
+        node.send("/pref/llm_calls", trace)
+    for judgement in result.judgements:
+        node.send("/pref/judgements", judgement)
+    node.send("/pref/selection", result.selection)
+    winner = next(j for j in result.judgements if j.candidate == result.selection.selected)
+    node.send(
+        "/pref/policy",
+        Deployment(
+            request_id=REQUEST,
+            user_id=context.user_id,
+            candidate=result.selection.selected,
+            policy_id=result.policy_id,
+            policy=result.policy,
+            vocabulary=result.vocabulary,
+            score=winner.final,
+        ),
+    )
+    return CompiledPolicy(result.policy, result.vocabulary)
 
 
 def personalize(node: Scenario, policy_path: Path) -> CompiledPolicy:
@@ -306,13 +347,19 @@ def run_task(node: Scenario, policy: CompiledPolicy, rate_hz: float, phase_s: fl
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--policy", default=str(HERE / "data" / "policy_a.json"))
+    ap.add_argument("--context", help="run the real pipeline on this context instead")
+    ap.add_argument("-n", type=int, default=3, help="candidates, with --context")
+    ap.add_argument("--result-out", default="", help="with --context: write the result here")
     ap.add_argument("--rate-hz", type=float, default=20.0)
     ap.add_argument("--phase-s", type=float, default=0.8)
     args = ap.parse_args()
     rclpy.init()
     node = Scenario()
     node.wait_matched()
-    compiled = personalize(node, Path(args.policy))
+    if args.context:
+        compiled = personalize_for_real(node, Path(args.context), args.n, args.result_out)
+    else:
+        compiled = personalize(node, Path(args.policy))
     time.sleep(0.2)
     run_task(node, compiled, args.rate_hz, args.phase_s)
     for pub in node.pubs.values():

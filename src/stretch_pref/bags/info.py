@@ -103,7 +103,10 @@ def _requests(bag: Bag) -> list[dict[str, Any]]:
             r["candidates"].append(cand.get("candidate"))
     for _, j in bag.payloads("/pref/judgements"):
         final = j.get("final") or {}
-        req(j.get("request_id"))["judgements"][str(j.get("candidate"))] = {
+        r = req(j.get("request_id"))
+        if j.get("candidate") not in r["candidates"]:  # judged though its draft was not recorded
+            r["candidates"].append(j.get("candidate"))
+        r["judgements"][str(j.get("candidate"))] = {
             "score": final.get("total"),
             "max": final.get("max"),
             "checker": (j.get("checker") or {}).get("total"),

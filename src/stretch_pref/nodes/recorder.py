@@ -20,8 +20,9 @@ Parameters (read only):
     compression (str, "none"): "zstd" compresses each MCAP chunk (JSON shrinks ~10x).
     discovery_period_s (float, 0.5, 0.05-10): how often publishers' QoS are checked.
 Subscriptions (raw=True; one per recorded topic):
-    latched topics (/pref/context, /pref/policy, ...): reliable, transient local, keep all,
-        so messages published before the recorder started are captured.
+    transient-local topics of the graph's table (/pref/context, /pref/policy,
+        /stretch/interaction_params, ...): reliable, transient local, keep all, so messages
+        published before the recorder started are captured.
     /clock (rosgraph_msgs/Clock): best effort, keep all.
     every other topic (std_msgs/String JSON, sensor_msgs/JointState, nav_msgs/Odometry):
         reliable, volatile, keep all.

@@ -1,0 +1,50 @@
+"""The committed sample bag (scripts/make_sample_bag.sh) stays readable by every tool, and
+the Foxglove layout names only topics of the graph."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+from stretch_pref.bags import open_bag
+from stretch_pref.nodes.common import TOPICS
+
+from .conftest import run_cli
+
+REPO = Path(__file__).resolve().parents[2]
+SAMPLE = REPO / "bags" / "samples" / "meal_P01"
+
+
+def test_sample_bag_info_and_replay_policy(tmp_path: Path) -> None:
+    info = json.loads(run_cli("bag", "info", str(SAMPLE), "--json").stdout)
+    assert info["storage"] == "mcap" and info["messages"] > 400
+    (req,) = info["requests"]
+    assert req["outcome"]["status"] == "deployed" and info["llm"]["calls"] > 0
+    assert [p["phase"] for p in info["task"]["phases"]][-1] == "return_home"
+    with open_bag(SAMPLE) as b:
+        ((_, deployment),) = b.payloads("/pref/policy")
+        assert b.topics["/stretch/joint_states"].msgtype == "sensor_msgs/msg/JointState"
+    policy = tmp_path / "deployed.json"
+    policy.write_text(json.dumps({"trees": deployment["policy"]["trees"]}))
+    same = run_cli("bag", "replay-policy", str(SAMPLE), "--policy", str(policy), "--json")
+    assert same.returncode == 0, same.stderr
+    assert json.loads(same.stdout)["differing_states"] == 0
+    out = tmp_path / "t.png"
+    assert run_cli("plot", str(SAMPLE), "--out", str(out)).returncode == 0 and out.stat().st_size
+
+
+def test_sample_is_small() -> None:
+    size = sum(f.stat().st_size for f in SAMPLE.iterdir())
+    assert size < 400_000
+
+
+def test_foxglove_layout_names_graph_topics() -> None:
+    layout = json.loads((REPO / "ros_ws" / "foxglove_layout.json").read_text())
+    text = json.dumps(layout)
+    named = set(re.findall(r'"(/(?:pref|stretch|odom|clock)[a-z_/]*)', text))
+    named |= set(re.findall(r"(/(?:pref|stretch)/[a-z_]+)", text))
+    assert named, "the layout shows no topic"
+    assert {n.split(".")[0] for n in named} <= set(TOPICS)
+    for script in layout["userNodes"].values():
+        assert "export default function script" in script["sourceCode"]
