@@ -286,3 +286,12 @@ def test_offline_backend_end_to_end(tmp_path: Path) -> None:
     result = json.loads(out.read_text())
     assert "not an LLM" in result["generator"]
     assert {json.loads(line)["backend"] for line in trace.read_text().splitlines()} == {"offline"}
+
+
+def test_a_missing_local_model_exits_2_before_any_call(tmp_path: Path) -> None:
+    from stretch_pref.llm import local
+
+    needle = "no GGUF model file" if local.available() else "needs the xllamacpp package"
+    check_bad(
+        write(tmp_path, GOOD), tmp_path, needle, extra=["--model", "local//no/such/model.gguf"]
+    )

@@ -46,8 +46,14 @@ def ensure_provider(model: str, *, option: str = "--model") -> None:
     if prefix == "offline":
         register_offline()
     elif prefix == "local":
-        from stretch_pref.llm.local import register_local
+        from stretch_pref.llm.local import LocalModelMissing, available, model_path, register_local
 
+        try:
+            if not available():
+                raise LocalModelMissing("the local backend needs the xllamacpp package")
+            model_path(model.split("/", 1)[1])
+        except LocalModelMissing as exc:
+            raise InputError(f"{option} {model!r}: {exc}") from None
         register_local()
     if prefix in {p["provider"] for p in litellm.custom_provider_map}:
         return
