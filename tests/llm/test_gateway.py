@@ -303,3 +303,15 @@ def test_function_provider_answers_from_decoded_inputs() -> None:
     gw, _ = gateway()
     out = asyncio.run(ask(gw, spec=ModelSpec(model="algo/x")))
     assert out == Reply(level="hello", count=7)
+
+
+def test_a_long_lived_gateway_keeps_only_the_newest_traces(fake: FakeProvider) -> None:
+    fake.behaviour = scripted(OK)
+    gw, _ = gateway(max_kept_traces=10)
+
+    async def many() -> None:
+        for i in range(25):
+            await ask(gw, candidate=i)
+
+    asyncio.run(many())
+    assert 9 <= len(gw.traces) <= 10 and gw.traces[-1].candidate == 24

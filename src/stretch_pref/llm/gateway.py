@@ -178,7 +178,8 @@ class Gateway:
 
     ``max_concurrency`` bounds the calls in flight across all candidates; waiting calls are
     served lowest ``priority`` (candidate index) first. ``on_trace`` receives every
-    LLMCallTrace as it happens (a node publishes them on /pref/llm_calls).
+    LLMCallTrace as it happens (a node publishes them on /pref/llm_calls); ``traces`` keeps
+    the newest ``max_kept_traces`` of them.
     """
 
     def __init__(
@@ -190,7 +191,9 @@ class Gateway:
         replay: ReplayStore | None = None,
         sleep: Callable[[float], Any] = asyncio.sleep,
         jitter_seed: int | None = None,
+        max_kept_traces: int = 50_000,
     ) -> None:
+        self.max_kept_traces = max_kept_traces
         self.limiter = PriorityLimiter(max_concurrency)
         self.retry = retry or RetryPolicy()
         self.on_trace = on_trace
@@ -370,6 +373,8 @@ class Gateway:
             error=redact(error, secrets)[:1_900],
         )
         self.traces.append(record)
+        if len(self.traces) > self.max_kept_traces:  # a long-lived node: keep the newest
+            del self.traces[: len(self.traces) - self.max_kept_traces * 9 // 10]
         st = self.stats
         st.prompt_tokens += usage[0]
         st.completion_tokens += usage[1]

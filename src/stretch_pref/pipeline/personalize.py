@@ -127,7 +127,6 @@ async def personalize(
         gateway = make_gateway(settings, replay=replay)
     context = context.model_copy(update={"request_id": request_id})
     env = make_env(context, settings, gateway)
-    first_trace = len(gateway.traces)
     run: CandidatesRun = await run_candidates(env)
     n = env.settings.n_candidates or DEFAULT_N
     judgements: list[Judgement | None] = [
@@ -141,7 +140,8 @@ async def personalize(
     policy = None
     if selection.status == "deployed" and chosen is not None and chosen.draft is not None:
         policy = to_policy_set(chosen.draft, vocab)  # the gate: raises on any fault
-    traces = gateway.traces[first_trace:]
+    # A shared gateway (a node) serves other requests too: only this one's calls count.
+    traces = [t for t in gateway.traces if t.request_id == request_id]
     usage = LLMUsage(
         calls=len(traces),  # every attempt that reached a backend (or the replay)
         prompt_tokens=sum(t.prompt_tokens for t in traces),
