@@ -101,54 +101,56 @@ def test_round_trip_counts_qos_latched_and_redaction(graph_factory, tmp_path: Pa
         assert context["background"]["diagnosis"] == "C4 spinal cord injury"
 
 
-@pytest.mark.parametrize(("sig", "domain"), [(signal.SIGINT, 82), (signal.SIGTERM, 83)])
-def test_signal_leaves_a_complete_bag(graph_factory, tmp_path: Path, sig: int, domain: int) -> None:
-    g = graph_factory(domain)
-    bag = tmp_path / "bag"
-    rec = g.recorder(bag)
-    pub = g.publisher("--count", "200", "--rate", "400", "--topics", "/stretch/task_state,/odom")
-    assert pub.wait(60) == 0, pub.text()
-    rec.signal(sig)
-    assert rec.wait(20) == 0, rec.text()
-    assert (bag / "metadata.yaml").is_file()
-    with Reader(bag) as reader:
-        counts = {c.topic: c.msgcount for c in reader.connections}
-        assert reader.message_count == sum(counts.values())
-    assert counts["/stretch/task_state"] == 200 and counts["/odom"] == 200
-    assert counts["/pref/policy"] == 2
-
-
-def test_sigkill_then_recover_loses_at_most_the_last_chunk(graph_factory, tmp_path: Path) -> None:
-    g = graph_factory(84)
-    bag = tmp_path / "killed"
-    rec = g.recorder(bag)  # flush_interval_s 0.25
-    rate = 200
-    pub = g.publisher("--count", "1500", "--rate", str(rate), "--topics", "/stretch/task_state")
+def test_sigint_sigterm_complete_and_sigkill_recovered(graph_factory, tmp_path: Path) -> None:
+    """Three recorders on one stream: SIGINT and SIGTERM after it leave complete bags with
+    every message; SIGKILL in the middle leaves a bag that `bag recover` makes readable,
+    losing at most the last flush interval."""
+    g = graph_factory(82)
+    by_int, by_term, killed = tmp_path / "int", tmp_path / "term", tmp_path / "killed"
+    rec_int = g.recorder(by_int, name="rec_int")
+    rec_term = g.recorder(by_term, name="rec_term")
+    rec_kill = g.recorder(killed, name="rec_kill")  # flush_interval_s 0.25
+    rate = 250
+    pub = g.publisher(
+        *("--count", "1000", "--rate", str(rate), "--subscribers", "3"),
+        *("--topics", "/stretch/task_state,/odom"),
+    )
     pub.wait_for("streaming")
     started = pub.json_lines()[0]["streaming"]
-    time.sleep(2.5)
-    rec.signal(signal.SIGKILL)
+    time.sleep(2.0)
+    rec_kill.signal(signal.SIGKILL)
     killed_at = time.time()
-    rec.wait(10)
-    pub.stop()
-    assert not (bag / "metadata.yaml").exists()
+    rec_kill.wait(10)
+    assert pub.wait(60) == 0, pub.text()
+    rec_int.signal(signal.SIGINT)
+    rec_term.signal(signal.SIGTERM)
+    for rec, bag in ((rec_int, by_int), (rec_term, by_term)):
+        assert rec.wait(20) == 0, rec.text()
+        assert (bag / "metadata.yaml").is_file()
+        with Reader(bag) as reader:
+            counts = {c.topic: c.msgcount for c in reader.connections}
+            assert reader.message_count == sum(counts.values())
+        assert counts["/stretch/task_state"] == 1000 and counts["/odom"] == 1000
+        assert counts["/pref/policy"] == 2
+
+    assert not (killed / "metadata.yaml").exists()
     with pytest.raises(Exception):  # noqa: B017 - rosbags' own error for a footless bag
-        Reader(bag).open()
-    proc = run_cli("bag", "recover", str(bag), "--json")
+        Reader(killed).open()
+    proc = run_cli("bag", "recover", str(killed), "--json")
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     assert not report["complete"]  # no footer; the unflushed chunk was only in memory
-    seqs = _seqs(bag, "/stretch/task_state")
+    seqs = _seqs(killed, "/stretch/task_state")
     sent = (killed_at - started) * rate
     assert seqs == list(range(len(seqs))), "the recovered messages are an unbroken prefix"
     # lost: at most one flush interval (0.25 s) of messages, plus scheduling slack
     assert len(seqs) >= sent - rate * (0.25 + 0.35), (len(seqs), sent)
-    assert (bag / "killed.mcap.truncated").is_file()
-    with Reader(bag) as reader:  # readable by rosbags again, QoS kept
+    assert (killed / "killed.mcap.truncated").is_file()
+    with Reader(killed) as reader:  # readable by rosbags again, QoS kept
         conn = next(c for c in reader.connections if c.topic == "/pref/policy")
         assert conn.ext.offered_qos_profiles[0].durability == QosDurability.TRANSIENT_LOCAL
     # recovering a complete bag again changes nothing
-    again = run_cli("bag", "recover", str(bag))
+    again = run_cli("bag", "recover", str(killed))
     assert again.returncode == 0 and "complete" in again.stdout
 
 

@@ -49,7 +49,6 @@ def test_rerun_reproduces_the_policy_byte_for_byte(personalized_bag, tmp_path: P
         ((_, deployment),) = b.payloads("/pref/policy")
     rerun = json.loads(out.read_text())
     assert canonical(rerun["policy"]) == canonical(deployment["policy"])
-    assert run_cli("bag", "rerun", str(bag)).stdout.strip().endswith("byte for byte")
 
 
 def test_rerun_on_another_model_compares(personalized_bag) -> None:

@@ -111,21 +111,22 @@ def rerun(
     recorded: RecordedRun, *, model: str | None = None, judge_model: str | None = None
 ) -> tuple[dict[str, Any], PersonalizationResult]:
     """Run the recorded context again: on the recorded calls, or on ``model``."""
-    from stretch_pref.llm.errors import LLMCallError
     from stretch_pref.llm.replay import ReplayStore
-    from stretch_pref.pipeline.personalize import run_personalization
     from stretch_pref.pipeline.settings import Settings
 
     replaying = model is None
     if replaying:
         store = ReplayStore(recorded.traces)
-        if not store.recorded:
+        if not store.recorded:  # checked before the pipeline (and litellm) is imported
             raise InputError("the bag holds no replayable LLM calls for this request")
         settings = Settings(
             replay=store, n_candidates=recorded.n_requested, judge_model=judge_model
         )
     else:
         settings = Settings(model=model, judge_model=judge_model, n_candidates=recorded.n_requested)
+    from stretch_pref.llm.errors import LLMCallError
+    from stretch_pref.pipeline.personalize import run_personalization
+
     try:
         result = run_personalization(recorded.context, settings)
     except LLMCallError as exc:
