@@ -30,9 +30,9 @@ LOCAL_PROVIDER = "local"
 SMOLLM2 = "smollm2"
 SMOLLM2_FILE = "SmolLM2-135M-Instruct.Q4_1.gguf"
 #: Bounds put into the schema for constrained decoding (tighter than the contracts).
-MAX_STRING = 240
-MAX_ITEMS = 6
-DEFAULT_MAX_TOKENS = 1024
+MAX_STRING = 160
+MAX_ITEMS = 4
+DEFAULT_MAX_TOKENS = 1536
 DEFAULT_CTX = 8192
 
 
