@@ -33,7 +33,7 @@ def test_schema_is_bounded_for_constrained_decoding() -> None:
             if node.get("type") == "string" and "enum" not in node:
                 strings.append(node["maxLength"])
             if node.get("type") == "array":
-                assert node["maxItems"] <= local.MAX_ITEMS
+                assert node["maxItems"] <= local.KEEP_ITEMS
             stack.extend(node.values())
         elif isinstance(node, list):
             stack.extend(node)

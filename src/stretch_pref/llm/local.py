@@ -32,6 +32,7 @@ SMOLLM2_FILE = "SmolLM2-135M-Instruct.Q4_1.gguf"
 #: Bounds put into the schema for constrained decoding (tighter than the contracts).
 MAX_STRING = 160
 MAX_ITEMS = 4
+KEEP_ITEMS = 10
 DEFAULT_MAX_TOKENS = 1536
 DEFAULT_CTX = 8192
 
@@ -68,7 +69,7 @@ def model_path(name: str) -> Path:
 
 
 def bounded_schema(schema: dict[str, Any]) -> dict[str, Any]:
-    """A copy of ``schema`` with every string and array given a small upper bound."""
+    """A copy of ``schema`` with every string and large array given a small upper bound."""
     out = copy.deepcopy(schema)
     stack: list[Any] = [out]
     while stack:
@@ -77,8 +78,8 @@ def bounded_schema(schema: dict[str, Any]) -> dict[str, Any]:
             kind = node.get("type")
             if kind == "string" and "enum" not in node:
                 node["maxLength"] = min(int(node.get("maxLength", MAX_STRING)), MAX_STRING)
-            if kind == "array":
-                node["maxItems"] = min(int(node.get("maxItems", MAX_ITEMS)), MAX_ITEMS)
+            if kind == "array" and int(node.get("maxItems", KEEP_ITEMS + 1)) > KEEP_ITEMS:
+                node["maxItems"] = MAX_ITEMS  # small deliberate bounds (one per parameter) stay
             if isinstance(node.get("pattern"), str):  # llama.cpp's converter lacks \d
                 node["pattern"] = node["pattern"].replace("\\d", "[0-9]")
             stack.extend(node.values())
