@@ -44,12 +44,10 @@ class Gap:
 
 
 def user_outline(info: SceneInfo) -> Outline:
-    """The user with the wheelchair, seen from above, as one sampled outline (cached per scene)."""
-    cached = getattr(info, "_user_outline", None)
-    if cached is None:
-        cached = Outline(info.user_polygons)
-        info._user_outline = cached  # type: ignore[attr-defined]
-    return cached
+    """The user with the wheelchair, seen from above, as one sampled outline (built once)."""
+    if info.user_outline is None:
+        info.user_outline = Outline(info.user_polygons)
+    return info.user_outline
 
 
 class Observer:
@@ -71,7 +69,7 @@ class Observer:
         self._user_xy = np.array([user.x, user.y])
         self._footprint_radius = float(np.linalg.norm(info.footprint, axis=1).max())
         self.seq = 0
-        self._cached: tuple[float, Gap] | None = None
+        self._cached: tuple[int, Gap] | None = None
 
     @property
     def footprint_radius(self) -> float:
@@ -81,7 +79,7 @@ class Observer:
     def gap(self) -> Gap:
         """Current footprint gap and closing speed (from the base's measured velocity)."""
         w = self.world
-        if self._cached is not None and self._cached[0] == w.time:
+        if self._cached is not None and self._cached[0] == w.version:
             return self._cached[1]
         x, y, yaw = w.base_pose()
         gap, rp, up = self._user.gap_to_rectangle(x, y, yaw, self._lo, self._hi)
@@ -93,7 +91,7 @@ class Observer:
         norm = float(np.linalg.norm(direction))
         closing = float(vp @ direction / norm) if norm > 1e-9 else 0.0
         result = Gap(gap, rp, up, closing)
-        self._cached = (w.time, result)
+        self._cached = (w.version, result)
         return result
 
     def user_side(self, point: Array) -> str:

@@ -33,14 +33,15 @@ class Planner:
         self.obstacles = [np.asarray(o, dtype=float) for o in obstacles]
         self.bounds = bounds  # xmin, xmax, ymin, ymax
 
-    def clearance(self, point: Array) -> float:
-        """Distance from ``point`` to the nearest obstacle or wall."""
+    def clearance(self, point: Array, extra: list[float] | None = None) -> float:
+        """Distance from ``point`` to the nearest wall or obstacle (less its ``extra`` margin)."""
         p = np.asarray(point, dtype=float).reshape(1, 2)
         xmin, xmax, ymin, ymax = self.bounds
         walls = min(p[0, 0] - xmin, xmax - p[0, 0], p[0, 1] - ymin, ymax - p[0, 1])
         best = walls
-        for o in self.obstacles:
-            best = min(best, polygon_distance(p, o)[0])
+        for i, o in enumerate(self.obstacles):
+            margin = extra[i] if extra else 0.0
+            best = min(best, polygon_distance(p, o)[0] - margin)
         return float(best)
 
     def _inside_room(self, p: Array, radius: float) -> bool:
@@ -49,13 +50,22 @@ class Planner:
             xmin + radius <= p[0] <= xmax - radius and ymin + radius <= p[1] <= ymax - radius
         )
 
-    def plan(self, start: Array, goal: Array, radius: float) -> list[Array]:
-        """Waypoints from ``start`` to ``goal`` (both included) for a disc of ``radius``."""
+    def plan(
+        self, start: Array, goal: Array, radius: float, extra: list[float] | None = None
+    ) -> list[Array]:
+        """Waypoints from ``start`` to ``goal`` (both included) for a disc of ``radius``.
+
+        ``extra`` grows each obstacle by that much more (a distance to keep from a person).
+        """
         start = np.asarray(start, dtype=float)
         goal = np.asarray(goal, dtype=float)
-        grown = [inflate(o, radius) for o in self.obstacles]
+        extra = extra or [0.0] * len(self.obstacles)
+        grown = [inflate(o, max(radius, e)) for o, e in zip(self.obstacles, extra, strict=True)]
         # Corners a little beyond the grown outline, so paths through them do not graze it.
-        corners = [inflate(o, radius * 1.03 + 0.02) for o in self.obstacles]
+        corners = [
+            inflate(o, max(radius, e) * 1.03 + 0.02)
+            for o, e in zip(self.obstacles, extra, strict=True)
+        ]
         for name, p in (("start", start), ("goal", goal)):
             if any(point_in_polygon(p, g) for g in grown):
                 raise PlanningError(f"the {name} {p.round(2).tolist()} is too close to an obstacle")

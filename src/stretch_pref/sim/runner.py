@@ -94,6 +94,7 @@ class RunResult:
     physics_steps: int = 0
     snapshots: list[tuple[str, np.ndarray]] = field(default_factory=list)
     object_final: list[float] = field(default_factory=list)
+    world: World | None = field(default=None, repr=False)  # for rendering the snapshots
 
     def phase(self, name: str) -> PhaseStats:
         return next(p for p in self.phases if p.phase == name)
@@ -248,6 +249,7 @@ class Runner:
             physics_steps=self.ticks * w.substeps,
             snapshots=self.snapshots,
             object_final=[float(v) for v in pos],
+            world=w,
         )
 
     def object_on_table(self) -> bool:

@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from stretch_pref.contracts.base import one_line_error
 from stretch_pref.errors import InputError
-from stretch_pref.sim.geometry import Array, convex_hull, rectangle, transform
+from stretch_pref.sim.geometry import Array, Outline, convex_hull, rectangle, transform
 
 URDF_NAME = "stretch_description_SE3_eoa_wrist_dw3_tool_sg3.urdf"
 
@@ -109,7 +109,7 @@ class TableSpec(_Strict):
 class RoomSpec(_Strict):
     xmin: float = -1.5
     xmax: float = 5.5
-    ymin: float = -3.5
+    ymin: float = -4.0
     ymax: float = 3.0
 
 
@@ -133,7 +133,9 @@ class SceneConfig(_Strict):
     )
     table: TableSpec = TableSpec()
     room: RoomSpec = RoomSpec()
-    timestep: float = Field(default=0.002, ge=0.0005, le=0.005)
+    # 4 ms: the task measures the same (stop gaps within 1 mm, speeds within 1 mm/s) as at
+    # 2 ms and runs about 1.6 times faster; the stiffest servo stays well inside stability.
+    timestep: float = Field(default=0.004, ge=0.0005, le=0.005)
 
 
 @dataclass(frozen=True)
@@ -190,6 +192,7 @@ class SceneInfo:
     arm_tendon: int
     footprint: Array  # base footprint polygon in the base frame (from the collision mesh)
     user_polygons: list[Array] = field(default_factory=list)  # plan-view, world frame
+    user_outline: Outline | None = None  # the same, as one sampled outline (for fast gaps)
     table_polygon: Array = field(default_factory=lambda: np.zeros((0, 2)))
     counter_polygon: Array = field(default_factory=lambda: np.zeros((0, 2)))
     table_height: float = 0.74
@@ -642,9 +645,23 @@ def _add_kitchen(spec: mujoco.MjSpec, cfg: SceneConfig) -> None:
         light.castshadow = False
     spec.visual.headlight.ambient = (0.35, 0.35, 0.35)
     spec.visual.headlight.diffuse = (0.4, 0.4, 0.4)
-    world.add_camera(
-        name="overview", pos=(-1.2, -3.0, 3.4), xyaxes=(0.8, -0.6, 0, 0.35, 0.47, 0.81)
-    )
+    _add_overview_camera(world, cfg)
+
+
+def _add_overview_camera(world: mujoco.MjsBody, cfg: SceneConfig) -> None:
+    """A high camera at the south-west corner looking over the counter, robot and user."""
+    c, u = cfg.counter, cfg.user
+    target = np.array([(c.x + u.x) / 2, (c.y + u.y) / 2 - 0.3, 0.4])
+    eye = target + np.array([-2.6, -4.2, 4.0])
+    fwd = target - eye
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    cam = world.add_camera(name="overview", pos=eye.tolist())
+    cam.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+    cam.alt.xyaxes = [*right.tolist(), *up.tolist()]
+    cam.fovy = 50.0
 
 
 def _object_geoms(body: mujoco.MjsBody, g: ObjectGeometry) -> None:
@@ -738,7 +755,8 @@ def build_scene(config: SceneConfig | str | None = None) -> Scene:
     """A compiled scene; compiled once per config per process, each call gets its own copy."""
     cfg = scene_config(config)
     model, info = _compiled(cfg.model_dump_json())
-    return Scene(model=copy.copy(model), info=copy.deepcopy(info))
+    # The model is copied (the task writes weld poses into it); the info is shared, read-only.
+    return Scene(model=copy.copy(model), info=info)
 
 
 def _ids(model: mujoco.MjModel, prefix: tuple[str, ...]) -> np.ndarray:
@@ -807,6 +825,7 @@ def _scene_info(model: mujoco.MjModel, cfg: SceneConfig) -> SceneInfo:
     info.grasp_base_xy0 = (float(site[0]), float(site[1]))  # base at the origin, yaw 0
     info.grasp_z_offset = float(site[2] - data.qpos[info.joint_qpos["joint_lift"]])
     info.user_polygons = [geom_footprint(model, data, int(i)) for i in info.user_geoms]
+    info.user_outline = Outline(info.user_polygons)
     u = cfg.user
     t = cfg.table
     info.table_polygon = rectangle(

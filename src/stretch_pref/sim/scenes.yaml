@@ -13,5 +13,5 @@ left:
   approach: left
 right:
   description: The user faces south; the robot comes along their right side.
-  user: {x: 3.6, y: -0.2, facing_deg: -90}
+  user: {x: 3.6, y: -0.5, facing_deg: -90}
   approach: right

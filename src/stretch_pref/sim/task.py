@@ -79,6 +79,8 @@ STAGE_MARGIN = 0.10  # clearance kept around the disc the robot sweeps when it t
 PLANNING_MARGIN = 0.08
 TIME_LIMIT_S = 900.0
 TABLE_CLEARANCE = 0.03  # the base footprint keeps this far from the user's table (its legs)
+STANDOFF_MARGIN = 0.03  # paths keep this beyond the standoff from the user
+MAX_STANDOFF_CHANGES = 3  # near the user; then the largest standoff seen holds
 PLAN_SLACK = 0.03  # placement room kept when choosing the stop, for the base's stopping error
 
 
@@ -366,7 +368,7 @@ class ApproachUser(Step):
 
     def update(self, ctx: Ctx) -> bool:
         t = ctx.task
-        line = t.user_line(ctx.limits.standoff)
+        line = t.user_line(t.effective_standoff())
         x, y, yaw = ctx.world.base_pose()
         p = np.array([x, y])
         rel = p - line.stop
@@ -389,7 +391,7 @@ class ApproachUser(Step):
                 return _turn(ctx, line.heading)
             t.drive(0.0, 0.0)
             return ctx.world.base_speed() < 0.005
-        if ctx.gap.gap <= ctx.limits.standoff and ctx.gap.closing_speed > 0:
+        if ctx.gap.gap <= t.effective_standoff() and ctx.gap.closing_speed > 0:
             t.drive(0.0, 0.0)  # closed-loop stop on the measured gap
             return ctx.world.base_speed() < 0.005 and abs(cross) < 0.03
         _track(ctx, line.stop, u, line.reverse, remaining)
@@ -442,6 +444,10 @@ class TaskController:
         self._w = 0.0
         self._started = False
         self._next_periodic: float | None = None
+        self.standoff_changes = 0
+        self._standoff_last: float | None = None
+        self._standoff_max = 0.0
+        self._realigning = False
         self._near_notice = False
         self.profiles = {name: _Profile(self.world.target(name)) for name in STOW}
         self._setup_geometry()
@@ -457,8 +463,10 @@ class TaskController:
         self._station = station
         self._user_set = user_outline(info)
         self._foot_lo, self._foot_hi = info.footprint.min(axis=0), info.footprint.max(axis=0)
+        # Obstacles: the counter, the user's station (with the table, for the carried object),
+        # and the user with the wheelchair alone (kept the standoff away, see _keep_off).
         self.planner = Planner(
-            [info.counter_polygon, station],
+            [info.counter_polygon, station, convex_hull(np.concatenate(info.user_polygons))],
             (cfg.room.xmin, cfg.room.xmax, cfg.room.ymin, cfg.room.ymax),
         )
         foot = info.footprint
@@ -631,11 +639,23 @@ class TaskController:
     def user_line(self, standoff: float) -> Line:
         return self._user_line(round(float(standoff), 4))
 
+    def _keep_off(self, radius: float) -> list[float]:
+        """Per-obstacle growth for the planner: the disc's radius, and around the user (with
+        the wheelchair) enough that the base footprint stays the standoff in force away."""
+        standoff = self.limits.standoff
+        return [radius, radius, self.stow_radius + standoff + STANDOFF_MARGIN]
+
+    def _plan(self, start: Array, goal: Array, radius: float) -> list[Array]:
+        return self.planner.plan(start, goal, radius, self._keep_off(radius))
+
     def _stage_distance(self, line: Line, radius: float) -> float:
-        """Shortest run-up (>= 1.2 m) whose start leaves room to turn with ``radius``."""
+        """Shortest run-up (>= 1.2 m) whose start leaves room to turn with ``radius`` and keeps
+        the standoff from the user while turning."""
         for d in np.arange(1.2, 4.01, 0.1):
             p = line.stage(float(d))
-            if self.planner.clearance(p) >= radius + STAGE_MARGIN:
+            extra = self._keep_off(radius + STAGE_MARGIN)
+            extra[2] -= STANDOFF_MARGIN  # the turn itself is planned, not a path corner
+            if self.planner.clearance(p, extra) >= 0.0:
                 return float(d)
         raise TaskFailed("no room to line up for the final approach")
 
@@ -666,7 +686,8 @@ class TaskController:
             and not self._near_notice
         ):
             self._near_notice = True
-            self._say("safety", "I'm close to you now, so I'm slowing down.")
+            # Informational, so only for a user who asked to hear about every motion.
+            self._say("safety", "I'm close to you now, so I'm slowing down.", when="before_motion")
         v = max(-vmax, min(vmax, v))
         wmax = env.turn_rate_cap(
             lim, gap.gap, self.observer.footprint_radius if self.observer else 0.35
@@ -703,8 +724,11 @@ class TaskController:
         self.limits = self.envelope.limits(levels)
         return self.limits
 
-    def _say(self, reason: str, text: str) -> bool:
-        if reason != "safety" and not self.limits.notifies(reason):
+    def _say(self, reason: str, text: str, when: str | None = None) -> bool:
+        """Announce ``text`` if the notification level in force asks for events of kind
+        ``when`` (default: the reason itself); safety notices without ``when`` always go."""
+        gate = when or reason
+        if gate != "safety" and not self.limits.notifies(gate):
             return False
         self.notifications.append(
             Notification(
@@ -769,7 +793,7 @@ class TaskController:
         line = self.counter_line()
         stage = line.stage(self._stage_distance(line, self.carry_radius))
         x, y, _ = self.world.base_pose()
-        path = self.planner.plan(np.array([x, y]), stage, self.stow_radius + PLANNING_MARGIN)
+        path = self._plan(np.array([x, y]), stage, self.stow_radius + PLANNING_MARGIN)
         self.steps[:0] = [
             Drive(path, line.heading, "base"),
             Drive([stage, line.stop], None, "base"),
@@ -780,7 +804,7 @@ class TaskController:
         back = counter.stage(self._stage_distance(counter, self.carry_radius))
         line = self.user_line(self.limits.standoff)
         stage = line.stage(self._stage_distance(line, self.carry_radius))
-        path = self.planner.plan(back, stage, self.carry_radius + PLANNING_MARGIN)
+        path = self._plan(back, stage, self.carry_radius + PLANNING_MARGIN)
         carry_lift = self._carry_lift()
         x, y, _ = self.world.base_pose()
         self.steps[:0] = [
@@ -798,6 +822,7 @@ class TaskController:
 
     def _plan_place(self, ctx: Ctx) -> None:
         """Set the object down on the table from where the base stands now."""
+        self._realigning = False
         x, y, yaw = self.world.base_pose()
         spot = self._place_spot(np.array([x, y]), yaw)
         if spot is None:
@@ -831,8 +856,30 @@ class TaskController:
             Joints({"arm": 0.0}, "arm"),
         ]
 
+    def effective_standoff(self) -> float:
+        """The standoff the base obeys near the user: the one in force, except that after
+        MAX_STANDOFF_CHANGES changes it is never less than the largest seen, so a policy whose
+        standoff flips with the robot's own motion cannot keep it shuttling back and forth."""
+        now = self.limits.standoff
+        if self._standoff_last is not None and now != self._standoff_last:
+            self.standoff_changes += 1
+        self._standoff_last = now
+        self._standoff_max = max(self._standoff_max, now)
+        if self.standoff_changes >= MAX_STANDOFF_CHANGES:
+            return self._standoff_max
+        return now
+
+    def _needs_realign(self, ctx: Ctx) -> bool:
+        """While placing, before letting go: is the base no longer at the standoff in force?"""
+        if self.phase != "place_object" or self.released or self._realigning:
+            return False
+        if self.world.base_speed() >= 0.01:
+            return False
+        return abs(ctx.gap.gap - self.user_line(self.effective_standoff()).gap) > REALIGN_TOL
+
     def _realign(self) -> None:
         """The standoff changed before the object was down: arm in, move the base, place again."""
+        self._realigning = True
         carry_lift = self._carry_lift()
         self.steps = [
             Joints({"lift": max(carry_lift, self.world.lift())}, "lift"),
@@ -843,7 +890,7 @@ class TaskController:
         self._next_step(self._ctx)
 
     def _plan_retreat(self, ctx: Ctx) -> None:
-        line = self.user_line(self.limits.standoff)
+        line = self.user_line(self.effective_standoff())
         x, y, _ = self.world.base_pose()
         p = np.array([x, y])
         back = p - self._stage_distance(line, self.stow_radius) * line.direction
@@ -855,7 +902,7 @@ class TaskController:
     def _plan_home(self, ctx: Ctx) -> None:
         home = self.world.info.config.home
         x, y, _ = self.world.base_pose()
-        path = self.planner.plan(
+        path = self._plan(
             np.array([x, y]), np.array([home.x, home.y]), self.stow_radius + PLANNING_MARGIN
         )
         self.steps[:0] = [Drive(path, home.yaw, "base")]
@@ -943,13 +990,7 @@ class TaskController:
                 self.pause_left -= ctx.dt
                 self.hold_base()
                 return
-            if (
-                self.phase == "place_object"
-                and not self.released
-                and not isinstance(self.step, ApproachUser)
-                and abs(ctx.gap.gap - self.user_line(self.limits.standoff).gap) > REALIGN_TOL
-                and self.world.base_speed() < 0.01
-            ):
+            if self._needs_realign(ctx):
                 self._realign()
                 continue
             self.step_time += ctx.dt

@@ -88,6 +88,7 @@ class World:
         self._furniture_geoms = set(int(g) for g in i.furniture_geoms)
         self._object_of_geom = {int(g): name for name, gs in i.object_geoms.items() for g in gs}
         self.attached: str | None = None
+        self.version = 0  # bumped whenever the physics state changes (for caches)
         self.reset()
 
     # ---------------------------------------------------------------------------------------
@@ -116,7 +117,7 @@ class World:
         self.command_base(0.0, 0.0)
         for name, value in STOW.items():
             self.set_target(name, value)
-        mujoco.mj_forward(m, d)
+        self.forward()
 
     @property
     def time(self) -> float:
@@ -254,6 +255,12 @@ class World:
     def step(self) -> None:
         """Advance one control period."""
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        self.version += 1
+
+    def forward(self) -> None:
+        """Recompute everything derived from qpos and qvel after setting them by hand."""
+        mujoco.mj_forward(self.model, self.data)
+        self.version += 1
 
     # ---------------------------------------------------------------------------------------
     # Contacts
