@@ -1,12 +1,15 @@
 """Real processes for the bag tests: recorder, publisher and player, each on its own domain.
 
 Every graph gets its own ROS_DOMAIN_ID from 80-89 and stays on loopback; every process is
-started with subprocess and stopped by its pid.
+started with subprocess and stopped by its pid. A graph holds a lock on its domain
+(/tmp/stretch_pref_ros_domain_<N>.lock) while it lives, so two runs of this suite on one
+machine take turns on a domain instead of hearing each other's messages.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import signal
@@ -88,6 +91,23 @@ class Proc:
         self._fh.close()
 
 
+LOCK_TIMEOUT_S = 900.0
+
+
+def _lock_domain(domain: int) -> object:
+    """An exclusive lock on a domain, held by this process until released (or it dies)."""
+    fh = open(f"/tmp/stretch_pref_ros_domain_{domain}.lock", "w")  # noqa: SIM115
+    deadline = time.monotonic() + LOCK_TIMEOUT_S
+    while True:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return fh
+        except BlockingIOError:
+            if time.monotonic() > deadline:
+                raise AssertionError(f"ROS_DOMAIN_ID {domain} stayed busy (another run?)") from None
+            time.sleep(0.2)
+
+
 class Graph:
     """Starts the processes of one test graph on one domain and stops them all after."""
 
@@ -96,6 +116,7 @@ class Graph:
         self.env = ros_env(domain)
         self.tmp = tmp
         self.procs: list[Proc] = []
+        self._lock = _lock_domain(domain)
 
     def start(self, name: str, cmd: list[str]) -> Proc:
         proc = Proc(cmd, self.tmp / f"{name}.log", self.env)
@@ -117,6 +138,7 @@ class Graph:
     def stop_all(self) -> None:
         for proc in reversed(self.procs):
             proc.stop()
+        self._lock.close()  # type: ignore[attr-defined]  # releases the flock
 
 
 @pytest.fixture

@@ -22,6 +22,7 @@ import time
 import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -40,9 +41,9 @@ def main() -> int:
     ap.add_argument("--context", default="", help="JSON published once on /pref/context")
     ap.add_argument("--size", type=int, default=64, help="padding of each JSON message")
     ap.add_argument("--topics", default=",".join(STREAMS))
-    ap.add_argument(
-        "--subscribers", type=int, default=1, help="wait for this many on the first topic"
-    )
+    ap.add_argument("--subscribers", type=int, default=1, help="wait for this many on each")
+    ap.add_argument("--one-subscriber", default="", help="comma-separated topics that need one")
+    ap.add_argument("--best-effort", default="", help="comma-separated topics to offer best effort")
     ap.add_argument("--timeout", type=float, default=20.0)
     args = ap.parse_args()
     rclpy.init()
@@ -55,9 +56,16 @@ def main() -> int:
         context.publish(String(data=args.context))
     topics = [t for t in args.topics.split(",") if t]
     types = {"/stretch/joint_states": JointState, "/odom": Odometry, "/clock": Clock}
-    pubs = {t: node.create_publisher(types.get(t, String), t, qos_of(t)) for t in topics}
+    weak = set(args.best_effort.split(","))
+    pubs = {
+        t: node.create_publisher(
+            types.get(t, String), t, _best_effort(t) if t in weak else qos_of(t)
+        )
+        for t in topics
+    }
     deadline = time.monotonic() + args.timeout
-    wanted = {t: args.subscribers if i == 0 else 1 for i, t in enumerate(topics)}
+    few = set(args.one_subscriber.split(","))
+    wanted = {t: 1 if t in few else args.subscribers for t in topics}
     while any(p.get_subscription_count() < wanted[t] for t, p in pubs.items()):
         if time.monotonic() > deadline:
             print(json.dumps({"error": "no subscriber"}), flush=True)
@@ -86,6 +94,17 @@ def main() -> int:
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
+
+
+def _best_effort(topic: str) -> QoSProfile:
+    """The table's profile for ``topic``, but best effort: a reliable subscriber never matches."""
+    qos = qos_of(topic)
+    return QoSProfile(
+        history=qos.history,
+        depth=qos.depth,
+        reliability=ReliabilityPolicy.BEST_EFFORT,
+        durability=qos.durability,
+    )
 
 
 def _message(topic: str, seq: int, pad: str) -> object:

@@ -38,15 +38,26 @@ def _seqs(bag: Path, topic: str) -> list[int]:
 def test_round_trip_counts_qos_latched_and_redaction(graph_factory, tmp_path: Path) -> None:
     g = graph_factory(81)
     pub = g.publisher(
-        *("--count", "300", "--rate", "300", "--latched", "3", "--subscribers", "2"),
-        *("--context", json.dumps(CONTEXT)),
-    )
+        *(
+            "--count",
+            "300",
+            "--rate",
+            "300",
+            "--latched",
+            "3",
+            "--subscribers",
+            "2",
+            "--one-subscriber",
+            "/clock",
+        ),
+        *("--context", json.dumps(CONTEXT), "--best-effort", "/odom"),
+    )  # /odom best effort: the recorders must notice and resubscribe to match it
     time.sleep(1.0)  # the latched messages are out before any recorder exists
     plain, redacted = tmp_path / "plain", tmp_path / "redacted"
     rec = g.recorder(plain, name="recorder")
     rec2 = g.recorder(
         redacted,
-        "redact_topics:=[/pref/context, /pref/llm_calls]",
+        "redact_topics:=[/pref/context, /pref/llm_calls, /odom]",  # /odom: refused, kept
         "exclude_topics:=[/clock]",
         name="recorder_redacting",
     )
@@ -69,7 +80,11 @@ def test_round_trip_counts_qos_latched_and_redaction(graph_factory, tmp_path: Pa
     assert qos["/pref/policy"][0].durability == QosDurability.TRANSIENT_LOCAL
     assert qos["/stretch/task_state"][0].durability == QosDurability.VOLATILE
     assert qos["/clock"][0].reliability == QosReliability.BEST_EFFORT
-    assert all(q[0].reliability == QosReliability.RELIABLE for t, q in qos.items() if t != "/clock")
+    assert qos["/odom"][0].reliability == QosReliability.BEST_EFFORT
+    best_effort = ("/clock", "/odom")
+    assert all(
+        q[0].reliability == QosReliability.RELIABLE for t, q in qos.items() if t not in best_effort
+    )
 
     # the mcap library's ROS 2 decoder: ros2 profile, ros2msg schemas, cdr
     with (plain / "plain.mcap").open("rb") as fh:
@@ -99,6 +114,11 @@ def test_round_trip_counts_qos_latched_and_redaction(graph_factory, tmp_path: Pa
     with open_bag(plain) as b:
         ((_, context),) = b.payloads("/pref/context")
         assert context["background"]["diagnosis"] == "C4 spinal cord injury"
+        errors = [e for _, e in b.payloads("/pref/errors") if e["node"] == "recorder_redacting"]
+    # the invalid parameter entry was reported (and heard by the other recorder)
+    assert any("/odom is not a JSON topic" in e["message"] for e in errors), errors
+    with open_bag(redacted) as b:
+        assert b.topics["/odom"].count == 300
 
 
 def test_sigint_sigterm_complete_and_sigkill_recovered(graph_factory, tmp_path: Path) -> None:
