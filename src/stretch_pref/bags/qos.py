@@ -85,11 +85,17 @@ def playback_qos(profiles: Sequence[Qos], message_count: int) -> Qos:
 
 
 def describe(profile: Qos) -> str:
-    """A short human form, e.g. ``reliable transient_local keep_last(10)``."""
-    history = profile.history.name.lower()
+    """A short human form, e.g. ``reliable transient_local keep_last(10)``.
+
+    A publisher's history is not announced over DDS, so recorded profiles usually have
+    none ("unknown"); it is left out then.
+    """
+    words = [profile.reliability.name.lower(), profile.durability.name.lower()]
     if profile.history == QosHistory.KEEP_LAST:
-        history += f"({profile.depth})"
-    return f"{profile.reliability.name.lower()} {profile.durability.name.lower()} {history}"
+        words.append(f"keep_last({profile.depth})")
+    elif profile.history == QosHistory.KEEP_ALL:
+        words.append("keep_all")
+    return " ".join(words)
 
 
 __all__ = [
