@@ -19,6 +19,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import rclpy
 from rclpy.node import Node
@@ -88,7 +89,7 @@ def play(
             _wait_for_subscribers(pubs, wait_subscribers, wait_timeout_s)
         while True:
             for msg in catch_up(bag, schedule):
-                pubs[msg.topic].publish(msg.data)
+                _publish(pubs[msg.topic], msg.data)
                 played += 1
             wall0 = time.monotonic()
             if clock is not None:
@@ -97,12 +98,13 @@ def play(
                 due = wall0 + (msg.log_ns - schedule.start_ns) / 1e9 / rate
                 if not _sleep_until(due, clock, node):
                     raise KeyboardInterrupt
-                pubs[msg.topic].publish(msg.data)
+                _publish(pubs[msg.topic], msg.data)
                 played += 1
             if not loop:
                 break
         for pub in pubs.values():  # let reliable subscribers catch up before we go
-            pub.wait_for_all_acked(rclpy.duration.Duration(seconds=2))
+            if rclpy.ok():
+                pub.wait_for_all_acked(rclpy.duration.Duration(seconds=2))
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -136,10 +138,22 @@ class _ClockTicker:
         stamp = self._bag0 + int((now - self._wall0) * self._rate * 1e9)
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = divmod(stamp, 1_000_000_000)
-        self._pub.publish(msg)
+        _publish(self._pub, msg)
         self._next += self._period
         if self._next < now:  # fell behind (a long pause): do not burst to catch up
             self._next = now + self._period
+
+
+def _publish(pub: Any, data: Any) -> None:
+    """Publish; a context shut down by SIGINT or SIGTERM ends the playback, cleanly."""
+    if not rclpy.ok():
+        raise KeyboardInterrupt
+    try:
+        pub.publish(data)
+    except Exception:
+        if rclpy.ok():
+            raise
+        raise KeyboardInterrupt from None
 
 
 def _wait_for_subscribers(pubs: dict, count: int, timeout_s: float) -> None:
