@@ -7,6 +7,8 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
 from stretch_pref.bags import open_bag
 from stretch_pref.nodes.common import TOPICS
 
@@ -48,3 +50,28 @@ def test_foxglove_layout_names_graph_topics() -> None:
     assert {n.split(".")[0] for n in named} <= set(TOPICS)
     for script in layout["userNodes"].values():
         assert "export default function script" in script["sourceCode"]
+
+
+def test_foxglove_readers_decode_the_sample() -> None:
+    """Opt-in (no npm packages in the lock): FOXGLOVE_NODE_MODULES names a node_modules
+    holding @mcap/core, @foxglove/rosmsg, @foxglove/rosmsg2-serialization, @foxglove/wasm-zstd."""
+    import os
+    import shutil
+    import subprocess
+
+    modules = os.environ.get("FOXGLOVE_NODE_MODULES")
+    if not modules or not shutil.which("node"):
+        pytest.skip("set FOXGLOVE_NODE_MODULES (and have node) to read the bag as Foxglove does")
+    script = Path(modules).parent / "foxglove_read.mjs"  # ESM resolves beside node_modules
+    shutil.copy(Path(__file__).with_name("foxglove_read.mjs"), script)
+    out = subprocess.run(
+        ["node", str(script), str(SAMPLE / "meal_P01.mcap")],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=60,
+    )
+    profile, counts, _ = out.stdout.splitlines()
+    with open_bag(SAMPLE) as b:
+        assert json.loads(counts) == {t: i.count for t, i in b.topics.items()}
+    assert profile == "profile ros2"
