@@ -24,7 +24,7 @@ setup(
     name="stretch_pref",
     version="0.1.0",
     packages=find_packages(include=["stretch_pref", "stretch_pref.*"]),
-    package_data={"stretch_pref": ["defaults/*.yaml", "sim/*.yaml", "sim/assets/*"]},
+    package_data={"stretch_pref": ["defaults/*.yaml", "sim/*.yaml", "sim/assets/*", "prompts/*.j2"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/stretch_pref"]),
         ("share/stretch_pref", ["package.xml"]),

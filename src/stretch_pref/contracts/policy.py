@@ -133,7 +133,9 @@ class Candidate(Model):
     )
     backend: ShortText = ""
     model: ShortText = ""
-    error: ShortText = Field(default="", description="Why no policy could be mapped (policy is then empty).")
+    error: ShortText = Field(
+        default="", description="Why no policy could be mapped (policy is then empty)."
+    )
 
 
 def _shape(root: Any, limit: int) -> tuple[int, int]:

@@ -17,6 +17,7 @@ class LLMUsage(Model):
     calls: int = Field(ge=0)
     prompt_tokens: int = Field(ge=0)
     completion_tokens: int = Field(ge=0)
+    calls_saved: int = Field(default=0, ge=0, description="Calls an early stop made unnecessary.")
     backends: list[ShortText] = Field(default_factory=list)
     models: list[ShortText] = Field(default_factory=list)
 

@@ -69,7 +69,9 @@ class Deployment(Model):
     policy: PolicySet
     vocabulary: Vocabulary
     score: PolicyScore
-    decided_at: float = Field(default=0.0, ge=0, description="Unix time of the decision; an executor ignores older ones.")
+    decided_at: float = Field(
+        default=0.0, ge=0, description="Unix time of the decision; an executor ignores older ones."
+    )
 
 
 class ReviewRequired(Model):

@@ -9,7 +9,7 @@ from pydantic import Field
 from stretch_pref.contracts.base import Model, RequestId, ShortText
 
 Step = Literal["profile", "belief", "mapping", "judge"]
-Outcome = Literal["ok", "invalid", "error", "timeout", "rate_limited", "replayed"]
+Outcome = Literal["ok", "invalid", "error", "timeout", "rate_limited", "replayed", "cancelled"]
 
 
 class ChatMessage(Model):

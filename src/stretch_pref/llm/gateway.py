@@ -251,7 +251,11 @@ class Gateway:
                 # Cancelled in flight (early stop) is recorded; a call still queued never was sent.
                 if sent:
                     self._trace(
-                        trace, backend=spec.backend, t0=t0, outcome="error", error="cancelled"
+                        trace,
+                        backend=spec.backend,
+                        t0=t0,
+                        outcome="cancelled",
+                        error="the answer was already fixed (early stop)",
                     )
                 raise
             except ReplayMissing as exc:

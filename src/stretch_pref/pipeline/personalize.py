@@ -148,6 +148,7 @@ async def personalize(
         completion_tokens=sum(t.completion_tokens for t in traces),
         backends=sorted({t.backend for t in traces}),
         models=sorted({t.model for t in traces}),
+        calls_saved=run.calls_saved,
     )
     result = PersonalizationResult(
         request_id=request_id,

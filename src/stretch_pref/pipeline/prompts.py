@@ -19,9 +19,12 @@ from jinja2.sandbox import SandboxedEnvironment
 
 from stretch_pref.llm.protocol import STEPS, encode_inputs
 
-#: Where the templates live: $STRETCH_PREF_PROMPTS, else prompts/ at the repository root.
+#: Where the templates live: $STRETCH_PREF_PROMPTS, else the package's prompts/ (a symlink to
+#: prompts/ at the repository root, copied into wheels as package data).
 ENV_VAR = "STRETCH_PREF_PROMPTS"
-DEFAULT_DIR = Path(__file__).resolve().parents[3] / "prompts"
+DEFAULT_DIR = Path(__file__).resolve().parent.parent / "prompts"
+if not DEFAULT_DIR.is_dir():  # a checkout whose symlink was not kept
+    DEFAULT_DIR = Path(__file__).resolve().parents[3] / "prompts"
 
 
 def prompts_dir(override: str | Path | None = None) -> Path:
