@@ -17,6 +17,10 @@ through the phases and every claim is used exactly once.
 
 from __future__ import annotations
 
+import copy
+import json
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -81,8 +85,30 @@ class _Clause:
     chunk: int
 
 
+#: Analyses of recent (feedback, context) pairs: every step of every candidate of a request
+#: reads the same feedback, so it is analysed once. Results are copied out, never shared.
+_CACHE: OrderedDict[str, Analysis] = OrderedDict()
+_CACHE_SIZE = 32
+_CACHE_LOCK = threading.Lock()
+
+
 def analyse(feedback: Sequence[dict[str, Any]], sem: Semantics) -> Analysis:
-    """Read every utterance of F against the context ``sem``."""
+    """Read every utterance of F against the context ``sem`` (memoised, deterministic)."""
+    key = json.dumps([list(feedback), repr(sem)], sort_keys=True, default=str)
+    with _CACHE_LOCK:
+        hit = _CACHE.get(key)
+        if hit is not None:
+            _CACHE.move_to_end(key)
+            return copy.deepcopy(hit)
+    out = _analyse(feedback, sem)
+    with _CACHE_LOCK:
+        _CACHE[key] = out
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    return copy.deepcopy(out)
+
+
+def _analyse(feedback: Sequence[dict[str, Any]], sem: Semantics) -> Analysis:
     out = Analysis()
     extra = sem.extra_words()
     first = sem.phase_ids[0] if sem.phase_ids else "task"
