@@ -13,6 +13,8 @@ Public API::
     playback.plan(bag, ...) -> PlayPlan  # what `bag play` offers, from when
     replay_policy.compare(bag, CompiledPolicy) -> dict   # the counterfactual
     plot_bag(bag) -> Canvas; render_policy(draft, levels) -> Canvas; Canvas.save(.svg|.png)
+    rerun.recorded_run(bag) / rerun.rerun(run, model=None)   # not re-exported here: it
+                                   # imports the pipeline (and litellm) when it runs
 """
 
 from stretch_pref.bags.draw import Canvas
