@@ -24,6 +24,9 @@ from stretch_pref.errors import InputError
 MAX_FILE_BYTES = 2_000_000
 #: Deepest JSON/YAML nesting accepted.
 MAX_NESTING = 100
+#: Most values (containers and scalars) a parsed file may hold. A 2 MB file cannot hold
+#: more; YAML aliases can (a few hundred bytes expanding to billions: "billion laughs").
+MAX_VALUES = 2_000_000
 
 
 def read_structured(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> Any:
@@ -72,16 +75,27 @@ def parse_structured(text: str, *, where: str = "input") -> Any:
             at = f" at line {mark.line + 1} column {mark.column + 1}" if mark else ""
             problem = getattr(exc, "problem", None) or type(exc).__name__
             raise InputError(f"{where}: invalid YAML{at}: {problem}") from exc
-    if nesting(data) > MAX_NESTING:
+    try:
+        depth = nesting(data)
+    except ValueError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    if depth > MAX_NESTING:
         raise InputError(f"{where}: nested deeper than {MAX_NESTING}")
     return data
 
 
-def nesting(value: Any) -> int:
-    """Deepest nesting of dicts and lists, without recursion."""
-    deepest, stack = 0, [(value, 1)]
+def nesting(value: Any, max_values: int = MAX_VALUES) -> int:
+    """Deepest nesting of dicts and lists, without recursion.
+
+    ValueError once more than ``max_values`` values are seen (YAML aliases expand shared
+    lists and maps every time they are referenced: a tiny file can hold billions).
+    """
+    deepest, stack, seen = 0, [(value, 1)], 0
     while stack:
         v, d = stack.pop()
+        seen += 1
+        if seen > max_values:
+            raise ValueError(f"more than {max_values} values (YAML aliases that expand?)")
         if isinstance(v, dict):
             deepest = max(deepest, d)
             stack.extend((x, d + 1) for x in v.values())
