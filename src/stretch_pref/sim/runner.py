@@ -124,10 +124,11 @@ class Runner:
         snapshots: bool = False,
         time_limit_s: float = 900.0,
         world: World | None = None,
+        observer: Observer | None = None,
     ) -> None:
         self.world = world or World(scene, control_hz=control_hz)
         self.envelope = envelope or default_envelope()
-        self.observer = Observer(self.world)
+        self.observer = observer or Observer(self.world)
         self.task = TaskController(
             self.world,
             object_name,
@@ -150,7 +151,11 @@ class Runner:
 
     # The policy is asked at each observation; the levels hold until the next one.
     def observe(self) -> TaskState:
-        state = self.observer.observe(self.task.phase or PHASES[-1], self._object_handled())
+        t = self.task
+        state = self.observer.observe(t.phase or PHASES[-1], self._object_handled())
+        state.measured["task_complete"] = 1.0 if t.done and t.failed is None else 0.0
+        state.measured["task_failed"] = 1.0 if t.failed is not None else 0.0
+        state.measured["stopped"] = 1.0 if t.paused is not None else 0.0
         self.last_state = state
         return state
 

@@ -152,6 +152,9 @@ class Step:
         """Advance one tick; True when done."""
         raise NotImplementedError
 
+    def resume(self, ctx: Ctx) -> None:
+        """Called when the task carries on after a stop, with the robot where it is now."""
+
 
 # ----------------------------------------------------------------------------------------------
 # Joint motion
@@ -329,6 +332,13 @@ class Drive(Step):
         self.index = 1
         self.turning = True
 
+    def resume(self, ctx: Ctx) -> None:
+        # Head for the same waypoint from wherever the stop left the base.
+        x, y, _ = ctx.world.base_pose()
+        if self.index < len(self.points):
+            self.points[self.index - 1] = np.array([x, y])
+        self.turning = True
+
     def update(self, ctx: Ctx) -> bool:
         if self.index >= len(self.points):
             return self.final_heading is None or _turn(ctx, self.final_heading)
@@ -440,6 +450,9 @@ class TaskController:
         self.notifications: list[Notification] = []
         self.records: list[PhaseRecord] = []
         self.paused: str | None = None
+        self._stow: list[Joints] = []
+        self._unstow: dict[str, float] | None = None
+        self._t0 = self.world.time
         self._v = 0.0
         self._w = 0.0
         self._started = False
@@ -944,11 +957,45 @@ class TaskController:
             self.pause_left = self.limits.announce_pause_s
 
     def interrupt(self, reason: str) -> None:
-        """Stop moving and hold (runstop, stop service); ``resume`` carries on."""
+        """Stop at once and hold (runstop, the stop service); ``resume`` carries on."""
         self.paused = reason
+        self._v = self._w = 0.0
+        self.world.command_base(0.0, 0.0)
+
+    def stow(self) -> None:
+        """Stop, then fold the arm in (lift low, arm in, wrist back) and hold."""
+        if self.paused != "stow":
+            self._unstow = {name: self.world.target(name) for name in STOW}
+        self.interrupt("stow")
+        # Arm in first (out of whatever it reaches over), then fold the wrist, then lower.
+        self._stow = [
+            Joints({"arm": STOW["arm"]}, None),
+            Joints({k: STOW[k] for k in ("wrist_yaw", "wrist_pitch", "wrist_roll")}, None),
+            Joints({k: STOW[k] for k in ("lift", "head_pan", "head_tilt")}, None),
+        ]
 
     def resume(self) -> None:
+        """Carry on from where the task was stopped (joint targets re-read, path resumed)."""
+        if self.paused is None:
+            return
         self.paused = None
+        self._stow = []
+        for name, prof in self.profiles.items():
+            prof.position, prof.velocity = self.world.target(name), 0.0
+        if self.step is not None and hasattr(self, "_ctx"):
+            self.step.resume(self._ctx)
+        if self._unstow is not None and not self.done:
+            # Unfold first, the stow in reverse: the joints go back where the task had them.
+            u = self._unstow
+            if self.step is not None:
+                self.steps.insert(0, self.step)
+            self.steps[:0] = [
+                Joints({k: u[k] for k in ("wrist_yaw", "wrist_pitch", "wrist_roll")}, "wrist"),
+                Joints({k: u[k] for k in ("arm", "gripper")}, "arm"),
+            ]
+            self.step = Joints({k: u[k] for k in ("lift", "head_pan", "head_tilt")}, "lift")
+            self.step_time = 0.0
+            self._unstow = None
 
     def tick(self) -> None:
         """One control period: measure, advance the current step, command the robot."""
@@ -960,9 +1007,12 @@ class TaskController:
             self.hold_base()
             return
         if self.paused is not None:
-            self.hold_base()
+            self._t0 += self.world.dt  # a stop does not count against the time limit
+            self.world.command_base(0.0, 0.0)
+            if self._stow and self._stow[0].update(self._ctx):
+                self._stow.pop(0)
             return
-        if self.world.time > self.time_limit_s:
+        if self.world.time - self._t0 > self.time_limit_s:
             self._fail(f"time limit of {self.time_limit_s:.0f} s reached in {self.phase}")
             return
         if not self._started:

@@ -94,10 +94,16 @@ class World:
     # ---------------------------------------------------------------------------------------
     # State
 
-    def reset(self) -> None:
-        """Robot stowed at home, objects on the counter, every weld off."""
+    def reset(self, keep_time: bool = False) -> None:
+        """Robot stowed at home, objects on the counter, every weld off.
+
+        ``keep_time`` keeps the simulation clock running on (a node's /clock must not jump back).
+        """
         m, d = self.model, self.data
+        now = d.time
         mujoco.mj_resetData(m, d)
+        if keep_time:
+            d.time = now
         home = self.info.config.home
         d.qpos[self._q["base_x"]] = home.x
         d.qpos[self._q["base_y"]] = home.y
