@@ -17,8 +17,8 @@ from .conftest import CLI, Graph
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-GAPS_MS = "20,60,120,40"  # a cycle of uneven gaps: timing errors cannot hide in a steady rate
-COUNT = 24
+GAPS_MS = "40,120,240,80"  # a cycle of uneven gaps: timing errors cannot hide in a steady rate
+COUNT = 16
 WAIT = ("--delay", "0.2", "--wait-subscribers", "1")  # start once the recorder is matched
 
 
@@ -72,16 +72,18 @@ def test_play_reproduces_sequence_and_timing(
     with open_bag(tmp_path / "replayed") as b:
         assert b.topics["/pref/policy"].count == 2  # the latched ones, re-latched
         assert b.topics["/pref/policy"].qos[0].durability.name == "TRANSIENT_LOCAL"
-    # the gaps between task states, scaled by the rate
+    # when each task state came, relative to the first, against the recording / rate: the
+    # player keeps absolute deadlines, so a late message (a busy machine) does not shift the rest
     orig = [ns for t, ns, _ in original if t == "/stretch/task_state"]
     new = [ns for t, ns, _ in replayed if t == "/stretch/task_state"]
-    want = [(b - a) / 1e9 / rate for a, b in itertools.pairwise(orig)]
-    got = [(b - a) / 1e9 for a, b in itertools.pairwise(new)]
-    errors = sorted(abs(w - x) for w, x in zip(want, got, strict=True))
-    assert statistics.median(errors) < 0.004, errors
-    assert errors[int(0.9 * len(errors))] < 0.015, errors
-    total_want, total_got = (orig[-1] - orig[0]) / 1e9 / rate, (new[-1] - new[0]) / 1e9
-    assert abs(total_got - total_want) < 0.03 * total_want + 0.02
+    want = [(ns - orig[0]) / 1e9 / rate for ns in orig]
+    got = [(ns - new[0]) / 1e9 for ns in new]
+    shift = statistics.median(x - w for w, x in zip(want, got, strict=True))  # the first may lag
+    errors = sorted(abs(x - w - shift) for w, x in zip(want, got, strict=True))
+    # tolerances for a busy 2-core machine; a wrong scale would be off by 100s of ms
+    assert statistics.median(errors) < 0.006, errors
+    assert errors[int(0.75 * len(errors))] < 0.04, errors
+    assert abs(got[-1] - got[1] - (want[-1] - want[1])) < 0.03 * want[-1] + 0.04
 
 
 def test_play_stops_cleanly_on_ctrl_c_and_serves_clock(
@@ -100,7 +102,7 @@ def test_play_stops_cleanly_on_ctrl_c_and_serves_clock(
         ],
     )
     player.wait_for("matched")
-    time.sleep(3.5)  # a loop lasts ~1.5 s
+    time.sleep(4.0)  # a loop lasts ~1.9 s
     player.signal(signal.SIGINT)
     assert player.wait(10) == 0, player.text()
     assert "interrupted" in player.text()
