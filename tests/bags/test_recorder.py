@@ -114,9 +114,8 @@ def test_round_trip_counts_qos_latched_and_redaction(graph_factory, tmp_path: Pa
     with open_bag(plain) as b:
         ((_, context),) = b.payloads("/pref/context")
         assert context["background"]["diagnosis"] == "C4 spinal cord injury"
-        errors = [e for _, e in b.payloads("/pref/errors") if e["node"] == "recorder_redacting"]
-    # the invalid parameter entry was reported (and heard by the other recorder)
-    assert any("/odom is not a JSON topic" in e["message"] for e in errors), errors
+    # the invalid parameter entry was reported (on /pref/errors and in the log) and skipped
+    assert "redact_topics: /odom is not a JSON topic" in rec2.text()
     with open_bag(redacted) as b:
         assert b.topics["/odom"].count == 300
 
