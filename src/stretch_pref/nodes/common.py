@@ -63,6 +63,15 @@ DURABLE = QoSProfile(
     reliability=QoSReliabilityPolicy.RELIABLE,
     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
 )
+#: /pref/errors: reliable, and the last 200 kept by each publisher, so an operator tool or a
+#: recorder that joins late still sees what was rejected (a node's start-up reports are
+#: published before anyone has discovered it).
+ERRORS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST,
+    depth=200,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
 #: The recorder's subscriptions: keep everything it is sent.
 RECORD = QoSProfile(
     history=QoSHistoryPolicy.KEEP_ALL,
@@ -95,7 +104,7 @@ TOPICS: dict[str, Topic] = {
         Topic("/pref/selection", "std_msgs/msg/String", LATCHED, "SelectionResult"),
         Topic("/pref/cancel", "std_msgs/msg/String", LATCHED, "Cancel"),
         Topic("/pref/llm_calls", "std_msgs/msg/String", STREAM, "LLMCallTrace"),
-        Topic("/pref/errors", "std_msgs/msg/String", STREAM, "ErrorReport"),
+        Topic("/pref/errors", "std_msgs/msg/String", ERRORS, "ErrorReport"),
         Topic("/pref/status", "std_msgs/msg/String", LATCHED, "NodeStatus"),
         Topic("/stretch/task_state", "std_msgs/msg/String", STREAM, "TaskState"),
         Topic("/stretch/interaction_params", "std_msgs/msg/String", LATCHED, "ActiveParameters"),
@@ -330,6 +339,7 @@ def run_node(
 __all__ = [
     "CLOCK",
     "DURABLE",
+    "ERRORS",
     "LATCHED",
     "MAX_JSON_BYTES",
     "RECORD",

@@ -13,3 +13,7 @@ feedback_intake:
   ros__parameters:
     n_candidates: 10
     idle_submit_s: 0.0
+
+recorder:
+  ros__parameters:
+    compression: zstd   # LLM prompts compress well (a demo bag shrinks several times)
