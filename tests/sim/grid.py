@@ -8,6 +8,7 @@ else: their notification counts can be compared directly.
 from __future__ import annotations
 
 import itertools
+import multiprocessing
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -71,7 +72,12 @@ def run_combo(c: dict[str, str]) -> dict[str, Any]:
 
 
 def run_all() -> list[dict[str, Any]]:
-    """All 27, on as many worker processes as there are cores (two on CI)."""
+    """All 27, on as many worker processes as there are cores (two on CI).
+
+    Spawned, not forked: earlier tests in the same pytest process may have left DDS threads
+    running, and a fork of a threaded process can deadlock.
+    """
     workers = max(1, min(2, os.cpu_count() or 1))
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         return list(pool.map(run_combo, combos()))

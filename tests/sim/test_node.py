@@ -107,6 +107,28 @@ class SimProbe(Probe):
             s for s in map(json.loads, self.received["/stretch/task_state"][start:]) if ok(s)
         )
 
+    def answer_until(self, levels: dict[str, str], ok: Any, timeout: float) -> dict[str, Any]:
+        """Answer each new task state with ActiveParameters of ``levels`` until ``ok``."""
+        self.wait_subscribers("/stretch/interaction_params")
+        seen = len(self.received["/stretch/task_state"])
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+            fresh = self.received["/stretch/task_state"][seen:]
+            seen += len(fresh)
+            for raw in fresh:
+                s = json.loads(raw)
+                if ok(s):
+                    return s
+                answer = {
+                    "stamp": s["stamp"],
+                    "seq": s["seq"],
+                    "source": "policy",
+                    "levels": levels,
+                }
+                self.publish("/stretch/interaction_params", json.dumps(answer))
+        raise TimeoutError(f"timed out after {timeout}s answering task states")
+
     def call(self, srv: Any, name: str, request: Any) -> Any:
         client = self.node.create_client(srv, name)
         self.spin_until(lambda: client.service_is_ready(), 15, f"service {name}")
@@ -225,7 +247,8 @@ def test_safe_levels_bad_input_staleness_and_the_services(sim_alone) -> None:
     try:
         _safe_levels_bad_input_staleness_and_the_services(probe)
     except TimeoutError as exc:
-        raise AssertionError(f"{exc}\n{g.logs()}") from None
+        last = [(s["stamp"], s["state"]["task_phase"], s["measured"]) for s in probe.states()[-3:]]
+        raise AssertionError(f"{exc}; last states {last}\n{g.logs()}") from None
 
 
 def _safe_levels_bad_input_staleness_and_the_services(probe: SimProbe) -> None:
@@ -251,20 +274,10 @@ def _safe_levels_bad_input_staleness_and_the_services(probe: SimProbe) -> None:
         "an error report",
     )
     assert probe.last_state()["measured"]["safe_fallback"] == 1.0
-    # Fresh parameters are used; when they stop coming, back to the safe levels, said aloud.
-    now = probe.last_state()
-    fresh = {
-        "stamp": now["stamp"],
-        "seq": now["seq"],
-        "source": "policy",
-        "levels": {
-            "movement_speed": "high",
-            "standoff_distance": "low",
-            "notification_frequency": "low",
-        },
-    }
-    probe.publish("/stretch/interaction_params", json.dumps(fresh))
-    used = probe.wait_state(lambda s: s["measured"]["safe_fallback"] == 0.0, 20, "params in use")
+    # Fresh parameters are used: the probe answers every task state, as the executor would.
+    levels = {"movement_speed": "high", "standoff_distance": "low", "notification_frequency": "low"}
+    used = probe.answer_until(levels, lambda s: s["measured"]["safe_fallback"] == 0.0, 20)
+    # When they stop coming, back to the safe levels after the timeout, said aloud.
     probe.wait_state(
         lambda s: s["measured"]["safe_fallback"] == 1.0 and s["stamp"] > used["stamp"] + 2.0,
         30,

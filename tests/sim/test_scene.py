@@ -72,6 +72,35 @@ def test_named_actuators_and_fixed_urdf_joints() -> None:
     assert model.body_gravcomp[model.body("link_lift").id] == 1.0
 
 
+@pytest.mark.parametrize("pose", ["stowed", "reaching"])
+def test_no_servo_can_fall_into_a_bang_bang_cycle_when_its_force_clamps(pose: str) -> None:
+    # With its force clamped a servo is integrated explicitly: its damping must then stay
+    # below 2 I / dt, or it flips its velocity every step (it once did, at a runstop).
+    world = World("front")
+    m, d = world.model, world.data
+    if pose == "reaching":
+        for j in ARM_JOINTS:
+            d.qpos[world.info.joint_qpos[j]] = 0.12
+        d.qpos[world.info.joint_qpos["joint_wrist_yaw"]] = 0.0
+        d.qpos[world.info.joint_qpos["joint_lift"]] = 0.9
+        world.forward()
+    mass = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, mass)
+    for a in range(m.nu):
+        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_TENDON:
+            jac = np.zeros(m.nv)
+            for j in ARM_JOINTS:
+                jac[world.info.joint_dof[j]] = 0.25
+            inertia = jac @ mass @ jac
+        else:
+            dof = m.jnt_dofadr[m.actuator_trnid[a][0]]
+            inertia = mass[dof, dof]
+        kv = -m.actuator_biasprm[a][2]
+        if m.actuator(a).name.startswith("base_"):
+            kv = m.actuator_gainprm[a][0]  # velocity servos: the gain is the damping
+        assert kv * m.opt.timestep / inertia < 2.0, m.actuator(a).name
+
+
 def test_one_arm_actuator_drives_the_four_telescope_joints_together() -> None:
     world = World("front")
     world.set_target("arm", 0.32)

@@ -318,13 +318,13 @@ def _robot_colour(body: str) -> tuple[float, float, float, float]:
 def _add_robot(spec: mujoco.MjSpec) -> None:
     """Turn the URDF's fixed robot into a planar-base, servo-driven Stretch 3."""
     base = spec.body("base_link")
-    for name, jtype, axis in (
-        ("base_x", mujoco.mjtJoint.mjJNT_SLIDE, (1, 0, 0)),
-        ("base_y", mujoco.mjtJoint.mjJNT_SLIDE, (0, 1, 0)),
-        ("base_yaw", mujoco.mjtJoint.mjJNT_HINGE, (0, 0, 1)),
+    for name, jtype, axis, damping in (
+        ("base_x", mujoco.mjtJoint.mjJNT_SLIDE, (1, 0, 0), 5.0),
+        ("base_y", mujoco.mjtJoint.mjJNT_SLIDE, (0, 1, 0), 5.0),
+        ("base_yaw", mujoco.mjtJoint.mjJNT_HINGE, (0, 0, 1), 1.0),
     ):
         j = base.add_joint(name=name, type=jtype, axis=axis)
-        j.damping = [5.0, 0.0, 0.0]
+        j.damping = [damping, 0.0, 0.0]
         j.armature = 0.1
     # The wheels would only rub on the floor: the planar joints carry the base.
     for wheel in ("joint_left_wheel", "joint_right_wheel"):
@@ -400,7 +400,9 @@ def _add_robot(spec: mujoco.MjSpec) -> None:
 
     velocity("base_x", "base_x", kv=3000.0, force=600.0)
     velocity("base_y", "base_y", kv=3000.0, force=600.0)
-    velocity("base_yaw", "base_yaw", kv=400.0, force=150.0)
+    # Damping gains stay below 2 I / dt (I: the joint's inertia), so that when a force limit
+    # clamps a servo it cannot fall into a step-to-step bang-bang cycle (tests check it).
+    velocity("base_yaw", "base_yaw", kv=200.0, force=300.0)
     position("lift", "joint_lift", 4000.0, 400.0, LIFT_RANGE, 200.0)
     position(
         "arm", "arm_extension", 3000.0, 300.0, (0.0, ARM_MAX), 100.0, mujoco.mjtTrn.mjTRN_TENDON
@@ -408,7 +410,7 @@ def _add_robot(spec: mujoco.MjSpec) -> None:
     # Stiff wrist servos (the real Dynamixels hold position): a held plate must not make
     # the gripper sag onto the table.
     position("wrist_yaw", "joint_wrist_yaw", 100.0, 6.0, (-1.75, 4.0), 20.0)
-    position("wrist_pitch", "joint_wrist_pitch", 300.0, 12.0, (-1.57, 0.56), 30.0)
+    position("wrist_pitch", "joint_wrist_pitch", 300.0, 6.0, (-1.57, 0.56), 30.0)
     position("wrist_roll", "joint_wrist_roll", 100.0, 4.0, (-3.14, 3.14), 20.0)
     position("gripper", "joint_gripper_finger_left", 20.0, 1.0, FINGER_RANGE, 5.0)
     position("head_pan", "joint_head_pan", 10.0, 1.0, (-3.9, 1.5), 5.0)

@@ -234,20 +234,6 @@ class Release(Step):
         return True
 
 
-class Wait(Step):
-    def __init__(self, seconds: float) -> None:
-        self.seconds = seconds
-        self.left = seconds
-
-    def start(self, ctx: Ctx) -> None:
-        self.left = self.seconds
-        ctx.task.hold_base()
-
-    def update(self, ctx: Ctx) -> bool:
-        self.left -= ctx.dt
-        return self.left <= 0
-
-
 class Call(Step):
     """Run a function once (to plan the next steps with what the robot knows now)."""
 
@@ -473,7 +459,6 @@ class TaskController:
         cfg = info.config
         self._site0 = np.array(info.grasp_base_xy0)
         station = convex_hull(np.concatenate([*info.user_polygons, info.table_polygon]))
-        self._station = station
         self._user_set = user_outline(info)
         self._foot_lo, self._foot_hi = info.footprint.min(axis=0), info.footprint.max(axis=0)
         # Obstacles: the counter, the user's station (with the table, for the carried object),
