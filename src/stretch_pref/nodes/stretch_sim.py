@@ -63,7 +63,7 @@ from stretch_pref.nodes.common import (
     startup_errors,
     wall_timer,
 )
-from stretch_pref.sim.envelope import default_envelope
+from stretch_pref.sim.envelope import PARAMETERS, default_envelope
 from stretch_pref.sim.scene import OBJECTS, scene_config
 from stretch_pref.sim.session import Session
 
@@ -163,14 +163,19 @@ class StretchSim(Node):
     # Interaction parameters (and the safe fallback)
 
     def on_params(self, params: ActiveParameters) -> None:
-        table = {p: self.envelope.config.levels_of(p) for p in params.levels}
+        """Keep the latest parameters; name (once each) any level the envelope will replace."""
         for name, level in params.levels.items():
-            valid = name not in table or level in table[name]
-            if not valid and (name, level) not in self._reported_levels:
+            if name not in PARAMETERS:
+                problem = f"{name!r} is not an interaction parameter; ignored"
+            elif level not in self.envelope.config.levels_of(name):
+                problem = f"{name}={level!r} is not a level of {name}; its safe level applies"
+            else:
+                continue
+            if (name, level) not in self._reported_levels and len(self._reported_levels) < 1000:
                 self._reported_levels.add((name, level))
                 self.errors.report(
                     "/stretch/interaction_params",
-                    f"{name}={level!r} is not a level of {name}; its safe level applies",
+                    problem,
                     kind="rejected",
                     request_id=params.request_id,
                 )
@@ -188,7 +193,7 @@ class StretchSim(Node):
             self._fall_back("no interaction parameters have arrived")
             return {}
         age = now - p.stamp
-        if age > self.timeout:
+        if not math.isfinite(age) or age > self.timeout:
             self._fall_back(f"the last interaction parameters are {age:.1f} s old")
             return {}
         if age < -1.0:  # a latched answer to a state this simulator never published

@@ -2,7 +2,8 @@
 
 Modules: ``scene`` (the robot and the kitchen), ``world`` (physics and actuators),
 ``observe`` (the state vocabulary from the physics), ``task`` (the seven-phase controller),
-``runner`` (the whole task, measured), ``envelope`` (levels to physical values, clamped;
+``runner`` (the whole task, measured), ``session`` (objects in order and the driver's
+services: the stretch_sim node's core), ``planner`` and ``geometry`` (plan view), ``envelope`` (levels to physical values, clamped;
 importable without MuJoCo), ``render`` (offscreen PNGs). Import the submodule you need:
 this package imports nothing, so the policy executor can use the envelope cheaply.
 """

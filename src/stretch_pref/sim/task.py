@@ -8,10 +8,16 @@ moves the approach line (and, if the robot already stopped to place, makes it pu
 in and realign), a new notification level decides the very next announcement. Every base
 command passes the safety envelope, which looks at the measured gap to the user.
 
-Navigation: a visibility-graph planner gets the base to a staging pose in free space; the
-last metres to the counter and to the user are driven along straight lines, so the robot
-never turns in place near the counter or the user. The Stretch's arm reaches out to its
-right, so at the counter and at the user the base stands side-on.
+Navigation: a visibility-graph planner gets the base to a staging pose in free space,
+keeping the standoff in force from the user all the way (and the carried object clear of
+everything); the last metres to the counter and to the user are driven along straight
+lines, so the robot never turns in place near either. The Stretch's arm reaches out to its
+right, so at the counter and at the user the base stands side-on; the stop beside the user
+is solved from the same footprint gap the observer measures, clear of the user's table.
+
+A policy whose standoff flips with the robot's own motion (say, closer whenever the arm is
+out) could keep it shuttling; after MAX_STANDOFF_CHANGES changes near the user the largest
+standoff seen holds, so the task always ends, never closer than asked.
 """
 
 from __future__ import annotations
