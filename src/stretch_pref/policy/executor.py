@@ -22,7 +22,7 @@ from stretch_pref.defaults import default_vocabulary
 from stretch_pref.errors import InputError
 from stretch_pref.policy.checker import NotDeployable
 from stretch_pref.policy.engine import CompiledPolicy, safe_levels, to_decision
-from stretch_pref.sim.envelope import physical_values
+from stretch_pref.sim.envelope import default_envelope, physical_values
 
 
 class ExecutorCore:
@@ -49,6 +49,7 @@ class ExecutorCore:
             raise NotDeployable(
                 f"policy_id {deployment.policy_id} does not match its trees ({actual})"
             )
+        _robot_can_run(deployment.vocabulary)
         compiled = CompiledPolicy(deployment.policy, deployment.vocabulary, require_perfect=True)
         self.deployment, self._compiled = deployment, compiled
         self.vocabulary = deployment.vocabulary
@@ -99,6 +100,25 @@ class ExecutorCore:
             physical=physical_values(levels),
             reason="; ".join(fallbacks)[:2_000],
         )
+
+
+def _robot_can_run(vocabulary: Vocabulary) -> None:
+    """NotDeployable unless every level of a parameter the robot knows has a physical value
+    and its safe level is the robot's own: a deployment carries its vocabulary, and a forged
+    one (levels "warp", or "high" as the "safe" speed) must not reach the robot."""
+    envelope = default_envelope()
+    robot_safe = envelope.safe_levels()
+    for param in vocabulary.parameters:
+        if param.name not in robot_safe:
+            continue
+        unknown = [lv for lv in param.levels if lv not in envelope.config.levels_of(param.name)]
+        if unknown:
+            raise NotDeployable(f"{param.name} level(s) {unknown} have no physical value here")
+        if param.safe_level != robot_safe[param.name]:
+            raise NotDeployable(
+                f"{param.name} safe level {param.safe_level!r} is not the robot's "
+                f"{robot_safe[param.name]!r}"
+            )
 
 
 def _atomic_write(path: Path, text: str) -> None:
