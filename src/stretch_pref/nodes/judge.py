@@ -44,6 +44,7 @@ from stretch_pref.nodes.common import (
     in_range,
     json_subscription,
     run_node,
+    startup_errors,
     wall_timer,
 )
 from stretch_pref.nodes.llm_base import LLMNode
@@ -72,6 +73,7 @@ class Judge(LLMNode):
 
     def __init__(self) -> None:
         super().__init__("judge")
+        reported = len(startup_errors(self))  # the base class reported its own parameters'
         self.timeout_s = float(
             declare(
                 self, "request_timeout_s", 600.0, "decide after this long", in_range(1.0, 86_400.0)
@@ -79,6 +81,8 @@ class Judge(LLMNode):
         )
         state_dir = str(declare(self, "state_dir", "", "directory keeping decided request ids"))
         self.store = Path(state_dir) / "decided.json" if state_dir else None
+        for problem in startup_errors(self)[reported:]:
+            self.errors.report("parameters", problem)
         for rid in self._load_decided():
             self.decided[rid] = "decided before a restart"
         self.requests: dict[str, _Request] = {}
