@@ -66,12 +66,23 @@ running() {  # the pid runs (a zombie, exited but not yet reaped by its parent, 
 alive() { [ -f "$1" ] && running "$(cat "$1")"; }
 
 build_cmd() {  # CMD=(the command line of one node, with its parameters)
-  local node=$1 kv
+  local node=$1 kv value overrides=""
   local args=(--ros-args -r "__node:=$node")
   [ -f "$PARAMS" ] && args+=(--params-file "$PARAMS")
+  # -p node.name:=value goes in a params file of its own, after $PARAMS: a plain
+  # `--ros-args -p` is a /** override, and a node's own block in $PARAMS beats that.
   for kv in "${EXTRA[@]+"${EXTRA[@]}"}"; do
-    case "$kv" in "$node".*) args+=(-p "${kv#"$node".}") ;; esac
+    case "$kv" in "$node".*)
+      kv=${kv#"$node".}
+      value=${kv#*:=}; [ -n "$value" ] || value='""'
+      overrides+="    ${kv%%:=*}: $value"$'\n' ;;
+    esac
   done
+  if [ -n "$overrides" ]; then
+    mkdir -p "$RUN_DIR/params"
+    printf '%s:\n  ros__parameters:\n%s' "$node" "$overrides" > "$RUN_DIR/params/$node.yaml"
+    args+=(--params-file "$RUN_DIR/params/$node.yaml")
+  fi
   if [ "$RUNNER" = ros2 ]; then
     CMD=(ros2 run stretch_pref "$node" "${args[@]}")
   else
@@ -120,7 +131,8 @@ up() {
   trap 'stop_all; rm -f "$PIDS/supervisor.pid"' EXIT
   for node in $NODES; do start_node "$node"; done
   local t0=$SECONDS
-  if ! "$PYTHON" -m stretch_pref.nodes.graph_monitor ready $NODES --timeout "$TIMEOUT" > "$RUN_DIR/ready.json"; then
+  if ! "$PYTHON" -m stretch_pref.nodes.graph_monitor ready $NODES --timeout "$TIMEOUT" \
+      --out "$RUN_DIR/ready.json" > "$LOGS/graph_monitor.log" 2>&1; then
     echo "graph.sh: not every node became ready within ${TIMEOUT}s: $(cat "$RUN_DIR/ready.json")" >&2
     echo 1 > "$RUN_DIR/exit_status"; exit 1
   fi
