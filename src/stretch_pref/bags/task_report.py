@@ -54,7 +54,12 @@ def phase_report(bag: Bag) -> list[PhaseFigures]:
     for _, p in bag.payloads("/stretch/interaction_params"):
         if isinstance(p.get("seq"), int):
             params_by_seq[p["seq"]] = p
-    states = [s for _, s in bag.payloads("/stretch/task_state") if isinstance(s.get("state"), dict)]
+    states = [
+        s
+        for _, s in bag.payloads("/stretch/task_state")
+        if isinstance(s.get("state"), dict)
+        and not (s.get("measured") or {}).get("waiting_to_start")
+    ]
     states.sort(key=lambda s: (float(s.get("stamp", 0.0)), int(s.get("seq", 0))))
     phases: list[PhaseFigures] = []
     last: dict[str, Any] | None = None

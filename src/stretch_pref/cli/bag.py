@@ -29,6 +29,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     info.add_argument("--json", action="store_true", help="print the summary as JSON")
     info.set_defaults(func=run_info)
 
+    summ = bag_sub.add_parser(
+        "summary", help="the run summary: decision, deployed trees, per-phase levels and physics"
+    )
+    summ.add_argument("bag", help="bag directory (metadata.yaml + .mcap)")
+    summ.add_argument("--json", action="store_true", help="print the summary as JSON")
+    summ.set_defaults(func=run_summary)
+
     play = bag_sub.add_parser("play", help="republish a bag into a live graph")
     play.add_argument("bag", help="bag directory")
     play.add_argument("--rate", type=_positive, default=1.0, help="time scale (2 = twice as fast)")
@@ -117,6 +124,20 @@ def run_info(args: argparse.Namespace) -> int:
     with open_bag(args.bag) as bag:
         info = summarize(bag)
     print(json.dumps(info, indent=2) if args.json else format_info(info))
+    return 0
+
+
+def run_summary(args: argparse.Namespace) -> int:
+    from stretch_pref.bags import open_bag
+    from stretch_pref.bags.summary import format_summary, summary
+
+    with open_bag(args.bag) as bag:
+        text = (
+            json.dumps(summary(bag, args.bag), indent=2)
+            if args.json
+            else format_summary(bag, args.bag)
+        )
+    print(text)
     return 0
 
 

@@ -19,6 +19,7 @@ import rclpy
 from pydantic import BaseModel, ValidationError
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -255,7 +256,15 @@ def declare(
     a later invalid ``ros2 param set`` is refused.
     """
     descriptor = ParameterDescriptor(description=description, read_only=read_only)
-    node.declare_parameter(name, default, descriptor)
+    try:
+        node.declare_parameter(name, default, descriptor)
+    except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+        # e.g. `-p rate:=hello` for a number: refuse it, keep the default, say so
+        node.declare_parameter(name, default, descriptor, ignore_override=True)
+        reason = " ".join(str(exc).split())[:300]
+        node.__dict__.setdefault("_stretch_startup_errors", []).append(
+            f"parameter {name}: {reason}; using {default!r}"
+        )
     value = node.get_parameter(name).value
     checks: dict[str, Callable[[Any], str | None]] = node.__dict__.setdefault("_stretch_checks", {})
     if check is not None:

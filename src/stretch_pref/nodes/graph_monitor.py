@@ -32,7 +32,7 @@ def _spin_until(node: Node, done, timeout: float) -> bool:
     return True
 
 
-def wait_ready(node: Node, names: list[str], timeout: float) -> int:
+def wait_ready(node: Node, names: list[str], timeout: float, out: str | None = None) -> int:
     ready: dict[str, int] = {}
 
     def on_status(msg: String) -> None:
@@ -48,9 +48,13 @@ def wait_ready(node: Node, names: list[str], timeout: float) -> int:
     ok = _spin_until(node, lambda: all(n in ready for n in names), timeout)
     elapsed = time.monotonic() - t0
     missing = [n for n in names if n not in ready]
-    print(
-        json.dumps({"ready": ok, "seconds": round(elapsed, 3), "nodes": ready, "missing": missing})
+    report = json.dumps(
+        {"ready": ok, "seconds": round(elapsed, 3), "nodes": ready, "missing": missing}
     )
+    if out:  # a file of its own: DDS may print warnings on stdout
+        with open(out, "w", encoding="utf-8") as f:
+            f.write(report + "\n")
+    print(report)
     return 0 if ok else 1
 
 
@@ -80,6 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     r = sub.add_parser("ready")
     r.add_argument("nodes", nargs="+")
     r.add_argument("--timeout", type=float, default=60.0)
+    r.add_argument("--out", default=None, help="also write the JSON report to this file")
     t = sub.add_parser("task-done")
     t.add_argument("--timeout", type=float, default=600.0)
     args = ap.parse_args(argv)
@@ -89,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     node = Node(f"graph_monitor_{uuid.uuid4().hex[:6]}")
     try:
         if args.what == "ready":
-            return wait_ready(node, args.nodes, args.timeout)
+            return wait_ready(node, args.nodes, args.timeout, args.out)
         return wait_task_done(node, args.timeout)
     except KeyboardInterrupt:
         return 130

@@ -14,8 +14,13 @@ Parameters:
     headless (bool, true): false opens MuJoCo's viewer if a display allows it.
     params_timeout_s (float, 2.0): interaction parameters answering a task state older than
         this (simulated seconds) are stale: the robot then moves at the safe levels.
-    start_delay_s (float, 1.0): wall seconds between start-up and the first task step, so
-        the graph has discovered the node before the robot first speaks.
+    start_delay_s (float, 1.0): wall seconds between start-up (or the start trigger) and
+        the first task step, so the graph has discovered the node before the robot speaks.
+    start_on (str, "delay"): when the task starts: "delay" (after start_delay_s), "policy"
+        (once interaction parameters from a deployed policy arrive: the demo personalizes
+        first, then runs the task under the result), or "service" (/stretch/start_task).
+        While it waits the robot holds still at home and publishes its task state at
+        ``rate`` (``measured.waiting_to_start`` = 1), so the executor already answers.
 Publishers:
     /stretch/task_state (std_msgs/String, TaskState JSON): the state vocabulary, at ``rate``;
         ``measured`` adds speeds, pose, ``task_complete``, ``safe_fallback``, ``stopped``.
@@ -29,6 +34,7 @@ Subscriptions:
         in force. Invalid JSON is reported on /pref/errors and ignored. With none, or stale
         ones, the safe levels (slowest, farthest, most notifications) apply, and it says so.
 Services:
+    /stretch/start_task (std_srvs/Trigger): start a task that is waiting to start.
     /stop_the_robot, /stow_the_robot, /home_the_robot (std_srvs/Trigger), /runstop
     (std_srvs/SetBool): stop and hold; stop and fold the arm in; back to the start (robot
     at home, objects on the counter, the order from the top); runstop on / off (carry on).
@@ -58,6 +64,7 @@ from stretch_pref.nodes.common import (
     declare,
     in_range,
     json_subscription,
+    one_of,
     qos_of,
     run_node,
     startup_errors,
@@ -109,6 +116,13 @@ class StretchSim(Node):
         self.start_delay = declare(
             self, "start_delay_s", 1.0, "wall seconds before the task starts", in_range(0.0, 60.0)
         )
+        start_on = declare(
+            self,
+            "start_on",
+            "delay",
+            "delay, policy or service",
+            one_of("delay", "policy", "service"),
+        )
         self.timeout = declare(
             self,
             "params_timeout_s",
@@ -145,11 +159,15 @@ class StretchSim(Node):
         json_subscription(
             self, "/stretch/interaction_params", ActiveParameters, self.on_params, self.errors
         )
+        self.create_service(Trigger, "/stretch/start_task", self.on_start_task)
         self.create_service(Trigger, "/stop_the_robot", self.on_stop)
         self.create_service(Trigger, "/stow_the_robot", self.on_stow)
         self.create_service(Trigger, "/home_the_robot", self.on_home)
         self.create_service(SetBool, "/runstop", self.on_runstop)
         self.viewer = None if headless else self._open_viewer()
+        self.start_on = str(start_on)
+        self._waiting = self.start_on != "delay"
+        self._held_at = 0.0
         self._start_at = time.monotonic() + float(self.start_delay)
         self._anchor()
         self.timer = wall_timer(self, TIMER_S, self.on_timer)
@@ -234,6 +252,9 @@ class StretchSim(Node):
         self._behind_reported = False
 
     def on_timer(self) -> None:
+        if self._waiting:
+            self._wait_to_start()
+            return
         if time.monotonic() < self._start_at:
             self._anchor()
             return
@@ -265,6 +286,34 @@ class StretchSim(Node):
         self.clock_pub.publish(Clock(clock=_stamp(s.time)))
         if self.viewer is not None:
             self._sync_viewer()
+
+    def _wait_to_start(self) -> None:
+        """Hold still and show the executor where we are, until the start trigger."""
+        p = self._params
+        if self.start_on == "policy" and p is not None and p.source == "policy":
+            self._begin("a deployed policy's parameters arrived")
+            return
+        now = time.monotonic()
+        if now - self._held_at >= 1.0 / float(self.rate):
+            self._held_at = now
+            state = self.session.runner.observe()
+            state.measured["waiting_to_start"] = 1.0
+            self._publish_state(state)
+        self._anchor()
+
+    def _begin(self, why: str) -> None:
+        self._waiting = False
+        self._start_at = time.monotonic() + float(self.start_delay)
+        self._anchor()
+        self.get_logger().info(f"starting the task: {why}")
+
+    def on_start_task(self, _req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        if self._waiting:
+            self._begin("/stretch/start_task")
+            res.success, res.message = True, "starting the task"
+        else:
+            res.success, res.message = False, "the task has already started"
+        return res
 
     def _run_free(self) -> None:
         """As fast as possible: step until a task state goes out to an executor that answers

@@ -152,7 +152,9 @@ class Runner:
     # The policy is asked at each observation; the levels hold until the next one.
     def observe(self) -> TaskState:
         t = self.task
-        state = self.observer.observe(t.phase or PHASES[-1], self._object_handled())
+        # before the first tick the robot is about to start its first phase; after the last, home
+        phase = t.phase or (PHASES[-1] if t.done else PHASES[0])
+        state = self.observer.observe(phase, self._object_handled())
         state.measured["task_complete"] = 1.0 if t.done and t.failed is None else 0.0
         state.measured["task_failed"] = 1.0 if t.failed is not None else 0.0
         state.measured["stopped"] = 1.0 if t.paused is not None else 0.0
