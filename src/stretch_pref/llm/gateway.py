@@ -273,6 +273,8 @@ class Gateway:
                 raise kind(reason, attempts=attempt, **where) from None
             t0 = sent[0] if sent else t0
             outcome = "replayed" if backend == "replay" else "ok"
+            if content:  # a model (or provider) echoing a key must not put it in a belief,
+                content = redact(content)  # a tree's because, a bag: parse what is traced
             try:
                 result = parse_reply(content, output)
                 if validate is not None:
