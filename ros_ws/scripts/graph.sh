@@ -2,12 +2,13 @@
 # Start, watch and stop the stretch_pref node graph: every node its own process.
 #
 #   graph.sh up     [--run-dir DIR] [--domain N] [--params FILE] [--nodes "a b ..."]
-#                   [--respawn "a b ..."] [-p node.name:=value ...]
+#                   [--respawn "a b ..."] [--respawn-delay S] [-p node.name:=value ...]
 #                   starts the nodes, waits until each announces ready on /pref/status, then
 #                   supervises them in the foreground: Ctrl-C, SIGTERM or `graph.sh down`
 #                   stops them all (recorder last); a node that dies stops the graph and
 #                   makes `up` exit 1, naming it, unless it is listed in --respawn: then it
-#                   is started again (at most MAX_RESPAWNS times).
+#                   is started again after --respawn-delay seconds (as ROS 2 launch's
+#                   respawn_delay), at most MAX_RESPAWNS times.
 #   graph.sh down   [--run-dir DIR]     stop a running graph (signals its supervisor)
 #   graph.sh status [--run-dir DIR]     which nodes run, with their pids
 #   graph.sh wait-ready [--run-dir DIR] [--timeout S]   block until `up` reports ready
@@ -34,6 +35,7 @@ PARAMS=$REPO/ros_ws/src/stretch_pref/config/graph.yaml
 NODES=$ALL_NODES
 TIMEOUT=60
 RESPAWN=""
+RESPAWN_DELAY=0
 MAX_RESPAWNS=${MAX_RESPAWNS:-5}
 EXTRA=()
 while [ $# -gt 0 ]; do
@@ -44,6 +46,7 @@ while [ $# -gt 0 ]; do
     --nodes) NODES=$2; shift 2 ;;
     --timeout) TIMEOUT=$2; shift 2 ;;
     --respawn) RESPAWN=$2; shift 2 ;;
+    --respawn-delay) RESPAWN_DELAY=$2; shift 2 ;;
     -p) EXTRA+=("$2"); shift 2 ;;
     *) die "unknown option $1" ;;
   esac
@@ -145,7 +148,8 @@ up() {
         wait "$pid" 2>/dev/null && rc=0 || rc=$?
         if [[ " $RESPAWN " == *" $node "* ]] && [ "${respawns[$node]:-0}" -lt "$MAX_RESPAWNS" ]; then
           respawns[$node]=$(( ${respawns[$node]:-0} + 1 ))
-          echo "graph.sh: node $node (pid $pid) died (exit $rc); respawning (${respawns[$node]}/$MAX_RESPAWNS)" >&2
+          echo "graph.sh: node $node (pid $pid) died (exit $rc); respawning in ${RESPAWN_DELAY}s (${respawns[$node]}/$MAX_RESPAWNS)" >&2
+          sleep "$RESPAWN_DELAY"
           start_node "$node"
           continue
         fi

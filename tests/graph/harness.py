@@ -51,6 +51,7 @@ class Graph:
         nodes: Iterable[str],
         params: Iterable[str] = (),
         respawn: Iterable[str] = (),
+        respawn_delay_s: float = 0.0,
     ) -> None:
         self.run_dir, self.domain, self.nodes = run_dir, domain, list(nodes)
         args = [
@@ -64,7 +65,7 @@ class Graph:
             " ".join(self.nodes),
         ]
         if respawn:
-            args += ["--respawn", " ".join(respawn)]
+            args += ["--respawn", " ".join(respawn), "--respawn-delay", str(respawn_delay_s)]
         for p in params:
             args += ["-p", p]
         self.proc = subprocess.Popen(
@@ -183,8 +184,15 @@ class Probe:
         while time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=0.02)
 
-    def json(self, topic: str) -> list[dict[str, Any]]:
-        return [json.loads(d) for d in self.received[topic]]
+    def json(self, topic: str) -> list[Any]:
+        """The valid JSON messages received on ``topic`` (malformed ones are skipped)."""
+        out = []
+        for d in self.received[topic]:
+            try:
+                out.append(json.loads(d))
+            except ValueError:
+                continue
+        return out
 
     def close(self) -> None:
         self.executor.shutdown()

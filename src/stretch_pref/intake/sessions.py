@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 import uuid
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 from pydantic import ValidationError
@@ -52,9 +53,14 @@ class IntakeSessions:
     default_background: Background | None = None
     n_candidates: int | None = None
     sessions: dict[str, _Session] = field(default_factory=dict)
+    #: Request ids already submitted: /pref/feedback is kept by its publishers, so a
+    #: restarted intake hears old messages again and must not submit them twice.
+    submitted: OrderedDict[str, None] = field(default_factory=OrderedDict)
 
     def add(self, msg: FeedbackMessage) -> Context | None:
         """Take one message; the assembled context if it asked to submit, else None."""
+        if msg.request_id is not None and msg.request_id in self.submitted:
+            return None
         s = self.sessions.get(msg.session)
         if s is None:
             if len(self.sessions) >= MAX_SESSIONS:
@@ -110,6 +116,9 @@ class IntakeSessions:
         except ValidationError as exc:
             raise InputError(f"session {session}: {one_line_error(exc, 'context')}") from exc
         del self.sessions[session]
+        self.submitted[context.request_id or ""] = None
+        while len(self.submitted) > 1024:
+            self.submitted.popitem(last=False)
         return context
 
     def idle(self, older_than_s: float) -> list[str]:

@@ -95,7 +95,7 @@ class Topic:
 TOPICS: dict[str, Topic] = {
     t.name: t
     for t in (
-        Topic("/pref/feedback", "std_msgs/msg/String", STREAM, "FeedbackMessage"),
+        Topic("/pref/feedback", "std_msgs/msg/String", DURABLE, "FeedbackMessage"),
         Topic("/pref/context", "std_msgs/msg/String", LATCHED, "Context"),
         Topic("/pref/beliefs", "std_msgs/msg/String", DURABLE, "BeliefSet"),
         Topic("/pref/candidates", "std_msgs/msg/String", DURABLE, "Candidate"),
@@ -335,6 +335,10 @@ def run_node(
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # SIGINT/SIGTERM shut the context down while a callback was publishing: a clean stop
     finally:
         if node is not None:
             closer = getattr(node, "close", None)

@@ -19,7 +19,7 @@ import rclpy
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from stretch_pref.contracts.runtime import Deployment, ReviewRequired
+from stretch_pref.contracts.runtime import Deployment, NodeStatus, ReviewRequired
 from stretch_pref.contracts.trace import ErrorReport
 from stretch_pref.errors import InputError
 from stretch_pref.fileio import load_context
@@ -84,12 +84,27 @@ def main(argv: list[str] | None = None) -> int:
         String, "/pref/review_required", on_review, qos_of("/pref/review_required")
     )
     node.create_subscription(String, "/pref/errors", on_error, qos_of("/pref/errors"))
+    intake_ready: list[int] = []
+
+    def on_status(msg: String) -> None:
+        try:
+            s = parse_json_message(msg.data, NodeStatus)
+        except ValueError:
+            return
+        if s.node == "feedback_intake" and s.state == "ready":
+            intake_ready.append(s.pid)
+
+    node.create_subscription(String, "/pref/status", on_status, qos_of("/pref/status"))
     pub = JsonPublisher(node, "/pref/feedback")
     try:
         deadline = time.monotonic() + args.timeout
-        while pub._pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        # the intake says it is ready (latched) and has matched us; /pref/feedback is kept
+        # by this publisher, so an intake that matches a moment later still gets it all
+        while (
+            not (intake_ready and pub._pub.get_subscription_count()) and time.monotonic() < deadline
+        ):
             rclpy.spin_once(node, timeout_sec=0.05)
-        if pub._pub.get_subscription_count() == 0:
+        if not intake_ready:
             print(
                 json.dumps(
                     {

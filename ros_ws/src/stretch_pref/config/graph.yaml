@@ -8,6 +8,9 @@
 stretch_sim:
   ros__parameters:
     use_sim_time: false   # it publishes /clock
+    # Interaction parameters older than this (sim seconds) are stale: safe levels. With
+    # task states at 10 Hz an answer normally comes within one state (0.1 s).
+    params_timeout_s: 0.5
 
 feedback_intake:
   ros__parameters:
