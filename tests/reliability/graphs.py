@@ -35,8 +35,15 @@ class Running:
     probe: Probe
     run_dir: Path
 
+    def pid(self, node: str) -> int:
+        """The node's pid; -1 while graph.sh is rewriting its pid file (a respawn)."""
+        try:
+            return self.graph.pid(node)
+        except (OSError, ValueError):
+            return -1
+
     def alive(self) -> dict[str, bool]:
-        return {n: _alive(self.graph.pid(n)) for n in self.graph.nodes}
+        return {n: _alive(self.pid(n)) for n in self.graph.nodes}
 
     def log(self, node: str) -> str:
         path = self.run_dir / "logs" / f"{node}.log"
