@@ -6,7 +6,9 @@
 #   scripts/demo.sh [CONTEXT_FILE]      (default: examples/participants/P01_als_slow_near.yaml)
 #
 # Environment: ROS_DOMAIN_ID (default: one of 120-199 from the pid), N_CANDIDATES (10),
-# MODEL / JUDGE_MODEL (litellm model strings; unset = the offline backend and the checker).
+# MODEL / JUDGE_MODEL (litellm model strings; unset = the offline backend and the checker),
+# BAG (where to record; default bags/<timestamp>), STATE_RATE (task states per simulated
+# second, 10), OBJECTS (comma-separated, default cup), SCENE (front, left, right or a file).
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -15,7 +17,7 @@ PYTHON=${PYTHON:-$REPO/.venv/bin/python}
 CONTEXT=${1:-$REPO/examples/participants/P01_als_slow_near.yaml}
 STAMP=$(date +%Y%m%d-%H%M%S)
 RUN=$REPO/run/demo-$STAMP
-BAG=$REPO/bags/$STAMP
+BAG=${BAG:-$REPO/bags/$STAMP}
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$((120 + $$ % 80))}
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST PYTHON
 GRAPH=$REPO/ros_ws/scripts/graph.sh
@@ -29,6 +31,9 @@ PARAMS=(
   -p "policy_executor.state_dir:=$RUN/state/policy_executor"
   -p "judge.state_dir:=$RUN/state/judge"
   -p "feedback_intake.n_candidates:=$N"
+  -p "stretch_sim.rate:=${STATE_RATE:-10.0}"
+  -p "stretch_sim.objects:=[${OBJECTS:-cup}]"
+  -p "stretch_sim.scene:=${SCENE:-front}"
 )
 for node in clinical_reasoning policy_mapping judge; do
   [ -n "${MODEL:-}" ] && PARAMS+=(-p "$node.model:=$MODEL")

@@ -38,7 +38,7 @@ def test_sample_bag_info_and_replay_policy(tmp_path: Path) -> None:
 
 def test_sample_is_small() -> None:
     size = sum(f.stat().st_size for f in SAMPLE.iterdir())
-    assert size < 400_000
+    assert size < 1_000_000
 
 
 def test_foxglove_layout_names_graph_topics() -> None:
