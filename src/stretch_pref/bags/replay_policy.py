@@ -34,15 +34,20 @@ def _value(v: Any) -> str:
     return str(v)
 
 
-def compare(bag: Bag, policy: CompiledPolicy) -> dict[str, Any]:
-    """Every recorded task state through ``policy``, against what was recorded."""
+def compare(bag: Bag, policy: CompiledPolicy, *, include_fallback: bool = False) -> dict[str, Any]:
+    """Every recorded task state through ``policy``, against what was recorded.
+
+    States the recorded run answered with the safe levels (no policy deployed yet, or the
+    executor away) are counted in ``not_under_policy`` and left out, unless
+    ``include_fallback``: they differ from any policy by construction.
+    """
     params = bag.payloads("/stretch/interaction_params")
     by_seq = {p.get("seq"): p for _, p in params}
     states = bag.payloads("/stretch/task_state")
     by_phase: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
     spans: list[dict[str, Any]] = []
     open_spans: dict[str, dict[str, Any]] = {}
-    compared = unmatched = differing_states = differences = 0
+    compared = unmatched = differing_states = differences = not_under_policy = 0
     k = 0  # index into params: the last logged at or before the current state
     for log_ns, state in states:
         while k + 1 < len(params) and params[k + 1][0] <= log_ns:
@@ -55,6 +60,9 @@ def compare(bag: Bag, policy: CompiledPolicy) -> dict[str, Any]:
         t = round((log_ns - bag.start_ns) / 1e9, 3)
         if recorded is None:
             unmatched += 1
+            continue
+        if recorded.get("source") != "policy" and not include_fallback:
+            not_under_policy += 1
             continue
         compared += 1
         rec_levels = recorded.get("levels") or {}
@@ -127,6 +135,7 @@ def compare(bag: Bag, policy: CompiledPolicy) -> dict[str, Any]:
         "states": len(states),
         "compared": compared,
         "unmatched": unmatched,
+        "not_under_policy": not_under_policy,
         "differing_states": differing_states,
         "differences": differences,
         "by_phase": {phase: dict(cells) for phase, cells in by_phase.items()},

@@ -74,6 +74,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     rp.add_argument("bag", help="bag directory")
     rp.add_argument("--policy", required=True, help="policy set JSON/YAML or a personalize output")
     rp.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    rp.add_argument(
+        "--include-fallback",
+        action="store_true",
+        help="also compare states the recording answered with the safe levels (no policy)",
+    )
     rp.set_defaults(func=run_replay_policy)
 
     rr = bag_sub.add_parser(
@@ -198,7 +203,7 @@ def run_replay_policy(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     with open_bag(args.bag) as bag:
-        result = compare(bag, compiled)
+        result = compare(bag, compiled, include_fallback=args.include_fallback)
     print(json.dumps(result, indent=2) if args.json else format_comparison(result))
     return 1 if result["differing_states"] else 0
 
