@@ -28,7 +28,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="stretch-pref", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="stretch-pref",
+        description="Personalize a Stretch 3 from natural-language feedback: pipeline, checker, simulator, bags.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         module_name = f"{__package__}.{name}"
