@@ -11,6 +11,7 @@ nobody reads (plain ``make test``). Kinds of fact:
 - ``latency``: p50 / p99 in milliseconds of one path.
 - ``memory``: RSS of one process at the start and the end of a run.
 - ``unsafe``: commands checked on the way to the simulator and how many were unsafe.
+- ``leak``: texts searched for something that must not be there, and where it was found.
 """
 
 from __future__ import annotations
@@ -85,6 +86,9 @@ class Ledger:
 
     def unsafe(self, where: str, checked: int, unsafe: int) -> None:
         self._write("unsafe", where=where, checked=checked, unsafe=unsafe)
+
+    def leak(self, what: str, searched: int, found: int) -> None:
+        self._write("leak", what=what, searched=searched, found=found)
 
 
 def percentile(values: list[float], q: float) -> float:

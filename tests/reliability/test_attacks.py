@@ -363,11 +363,9 @@ def test_planted_secrets_never_reach_a_bag_a_log_or_a_report(run: Run, ledger: L
     assert f"Bearer {KEY}" in sent, "the planted key was not the one in use"
     texts = _every_text(run)
     leaks = [where for where, text in texts if KEY in text or TOKEN in text or KEY[:24] in text]
+    ledger.leak("planted API key / token in bags, logs, reports, traces", len(texts), len(leaks))
     assert not leaks, f"a planted secret leaked into {sorted(set(leaks))}"
     assert any("[REDACTED]" in t for _w, t in texts), "the echoes were there to be redacted"
-    ledger.inputs(
-        "planted secrets searched (bags, logs, reports, traces)", len(texts), refused=len(texts)
-    )
 
 
 def test_the_redacting_recorder_keeps_clinical_text_out(run: Run, ledger: Ledger) -> None:
@@ -377,8 +375,8 @@ def test_the_redacting_recorder_keeps_clinical_text_out(run: Run, ledger: Ledger
         leaked = [m.topic for m in bag.messages() if MARKER.encode() in m.data]
         assert "/pref/context" in topics and "/pref/policy" in topics
         counted = bag.message_count
+    ledger.leak("clinical text in the redacting recorder's bag (messages)", counted, len(leaked))
     assert not leaked, f"clinical text in the redacted bag on {sorted(set(leaked))}"
     with Bag(run.tmp / "bag") as plain:
         assert any(MARKER.encode() in m.data for m in plain.messages(["/pref/context"]))
-    ledger.inputs("redacted bag messages searched for clinical text", counted, refused=counted)
     assert os.path.isdir(run.tmp / "redacted_bag")
