@@ -49,5 +49,11 @@ lock: setup
 	  --generate-hashes --universal --python-version 3.11 \
 	  --index-url https://pypi.org/simple -o requirements.lock
 
+# Reliability and security suites (issue 7) with a longer soak of the 200 Hz load test, then
+# the table of inputs tried, faults injected, messages lost, latency, memory and leaks.
+SOAK_S ?= 120
+reliability: setup
+	$(PY) scripts/reliability_report.py --soak $(SOAK_S)
+
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache .ruff_cache
