@@ -8,7 +8,7 @@ established: inputs tried per surface, faults injected per kind, messages sent a
 received, latencies, RSS at the start and end of a run, commands checked on the way to the
 simulator, texts searched for planted secrets and clinical text), then prints one table
 per kind. ``--soak`` makes the load test stream task
-states at 200 Hz for that long instead of the CI's 30 s. ``--no-run`` only prints the
+states at 200 Hz for that long instead of the CI's 20 s. ``--no-run`` only prints the
 ledger. Exit status: pytest's, or 1 if any message was lost, any unsafe command reached
 the simulator or a secret or clinical text was found where it must not be.
 """

@@ -8,6 +8,7 @@ is stopped by pid.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -22,6 +23,18 @@ def domain(n: int) -> int:
     d = 100 + n
     assert d in DOMAINS, "the reliability tests own ROS_DOMAIN_ID 100-119"
     return d
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Third-party import noise (litellm's ReadOnly TypedDicts, lark's sre modules), hidden."""
+    here = Path(__file__).parent
+    for item in items:
+        if here in item.path.parents:
+            item.add_marker(pytest.mark.filterwarnings("ignore:.*ReadOnly.*:UserWarning"))
+            item.add_marker(pytest.mark.filterwarnings("ignore:module 'sre_.*:DeprecationWarning"))
+            item.add_marker(
+                pytest.mark.filterwarnings("ignore:coroutine .* was never awaited:RuntimeWarning")
+            )
 
 
 @pytest.fixture

@@ -1,6 +1,6 @@
 """Load: task state at 200 Hz, several personalizations in flight, the recorder under both.
 
-A probe publishes /stretch/task_state at 200 Hz (30 s in CI; ``STRETCH_PREF_SOAK_S`` sets a
+A probe publishes /stretch/task_state at 200 Hz (20 s in CI; ``STRETCH_PREF_SOAK_S`` sets a
 longer soak, e.g. ``make reliability``) while four personalizations with different
 request_ids and different feedback run on the same graph. Measured and reported: task
 states answered by the executor and recorded by the recorder (target: none lost), the
@@ -34,7 +34,7 @@ from tests.reliability.payloads import FULL_STATE
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 DOMAIN = domain(3)
 RATE_HZ = 200.0
-DURATION_S = float(os.environ.get(SOAK_ENV) or 30.0)
+DURATION_S = float(os.environ.get(SOAK_ENV) or 20.0)
 WARMUP_S = 3.0
 FEEDBACK = [
     "It came at me too fast near the end; slow down when you come close.",

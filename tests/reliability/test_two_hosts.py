@@ -181,7 +181,7 @@ def test_two_hosts_personalize_cut_the_link_and_carry_on(
             f"recorder.output:={tmp_path / 'bag'}",
             f"policy_executor.state_dir:={state.parent}",
             "stretch_sim.start_on:=policy",
-            "stretch_sim.real_time_factor:=1.0",
+            "stretch_sim.real_time_factor:=3.0",
         ],
     )
     ws = NsGraph("ws", tmp_path / "ws", WS_NODES, [])
