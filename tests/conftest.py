@@ -59,3 +59,31 @@ socket.socket.connect_ex = _guarded_connect_ex  # type: ignore[method-assign]
 @pytest.fixture(scope="session")
 def repo() -> Path:
     return REPO
+
+
+#: Suites that drive litellm with the fake provider (their warnings are litellm's, not ours).
+_LITELLM_SUITES = ("llm", "pipeline", "reliability")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """litellm's lazily built TypedDicts warn about ReadOnly (pydantic), and an early stop
+    cancels calls inside litellm's dispatch before it awaits the handler: hidden there."""
+    suites = [REPO / "tests" / name for name in _LITELLM_SUITES]
+    for item in items:
+        if any(s in item.path.parents for s in suites):
+            item.add_marker(pytest.mark.filterwarnings("ignore:.*ReadOnly.*:UserWarning"))
+            item.add_marker(
+                pytest.mark.filterwarnings("ignore:coroutine .* was never awaited:RuntimeWarning")
+            )
+
+
+@pytest.fixture
+def fake():
+    """``fake/<model>`` answered by a FakeProvider; set ``.behaviour``/``.latency_s`` per test."""
+    from stretch_pref.llm.fake import install_fake
+    from stretch_pref.llm.lite import litellm
+
+    saved = list(litellm.custom_provider_map)
+    provider = install_fake("fake")
+    yield provider
+    litellm.custom_provider_map = saved

@@ -99,33 +99,28 @@ def select(
         key = (j.final.total, -i)
         if best is None or key > best:
             best = key
-    if best is None:
+
+    def result(status: str, **fields: object) -> SelectionResult:
         return SelectionResult(
             request_id=request_id,
-            status="review_required",
-            max=max_score,
+            status=status,  # type: ignore[arg-type]
             candidates=summaries,
             n_requested=n_requested,
             early_stop=early_stop,
-            reasons=[
-                "no candidate could be produced",
-                *[f"candidate {i}: {e}" for i, e in sorted(errors.items())][:50],
-            ],
+            **fields,  # type: ignore[arg-type]
+        )
+
+    if best is None:
+        failures = [f"candidate {i}: {e}" for i, e in sorted(errors.items())][:50]
+        return result(
+            "review_required", max=max_score, reasons=["no candidate could be produced", *failures]
         )
     index = -best[1]
     winner = judgements[index]
     assert winner is not None
+    scored = {"selected": index, "score": winner.final.total, "max": winner.final.max}
     if winner.perfect:
-        return SelectionResult(
-            request_id=request_id,
-            status="deployed",
-            selected=index,
-            score=winner.final.total,
-            max=winner.final.max,
-            candidates=summaries,
-            n_requested=n_requested,
-            early_stop=early_stop,
-        )
+        return result("deployed", **scored)
     reasons = [
         f"no candidate reached the maximum score {winner.final.max}; "
         f"best is candidate {index} with {winner.final.total}"
@@ -139,17 +134,7 @@ def select(
             f"{tree.parameter} {f.criterion} {f.rule} at {f.path}: {f.message}"
             for f in tree.findings[:5]
         )
-    return SelectionResult(
-        request_id=request_id,
-        status="review_required",
-        selected=index,
-        score=winner.final.total,
-        max=winner.final.max,
-        candidates=summaries,
-        n_requested=n_requested,
-        early_stop=early_stop,
-        reasons=reasons[:100],
-    )
+    return result("review_required", reasons=reasons[:100], **scored)
 
 
 __all__ = ["combine", "early_winner", "select"]
