@@ -2,16 +2,19 @@
 
 The paper's LLM judge scored 360 perturbed policies (all combinations of injected
 violations across c1, c2, c3) with 96.94 % accuracy, MAE 0.0306. This injects every
-combination of 0..4 violations per criterion (125) into each tree of several valid base
-policies and compares the checker's per-criterion scores with the injected targets.
+combination of 0..4 violations per criterion (125) into each tree of the example
+participants' deployed policies (examples/policies/, made by the offline pipeline) and of
+a few random valid policies, and compares the checker's per-criterion scores with the
+injected targets. The generator never calls the checker: the targets are independent.
 
-Run: .venv/bin/python bench/bench_checker.py [--bases N] [--seed S]
+Run: .venv/bin/python bench/bench_checker.py [--random N] [--seed S]
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+import json
 import random
 import time
 from pathlib import Path
@@ -25,24 +28,22 @@ from stretch_pref.policy.perturb import inject
 REPO = Path(__file__).resolve().parents[1]
 
 
-def base_policies(n: int, rng: random.Random) -> list[tuple[str, dict]]:
-    """Hand-made example policies (if any are on disk) and seeded random valid ones."""
+def base_policies(n_random: int, rng: random.Random) -> list[tuple[str, dict]]:
+    """The example participants' policies and ``n_random`` seeded random valid ones."""
     vocab = default_vocabulary()
     out: list[tuple[str, dict]] = []
     for path in sorted((REPO / "examples" / "policies").glob("*.json")):
-        import json
-
         data = json.loads(path.read_text())
         if check(data, vocab).perfect:
             out.append((path.name, data))
-    while len(out) < n:
-        out.append((f"random-{len(out)}", random_policy(vocab, rng, max_depth=3)))
-    return out[:n]
+    for i in range(n_random):
+        out.append((f"random-{i}", random_policy(vocab, rng, max_depth=3)))
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--bases", type=int, default=4, help="valid base policies (default 4)")
+    ap.add_argument("--random", type=int, default=4, help="random valid base policies (default 4)")
     ap.add_argument("--seed", type=int, default=2026)
     args = ap.parse_args()
     vocab = default_vocabulary()
@@ -52,7 +53,8 @@ def main() -> None:
     n_policies = 0
     t0 = time.perf_counter()
     check_time = 0.0
-    for _name, base in base_policies(args.bases, rng):
+    bases = base_policies(args.random, rng)
+    for _name, base in bases:
         for index, param in enumerate(vocab.parameters):
             for k in itertools.product(range(5), repeat=3):
                 target = dict(zip(("c1", "c2", "c3"), k, strict=True))
@@ -75,8 +77,10 @@ def main() -> None:
     total = 3 * n_policies
     accuracy = 100.0 * sum(hits.values()) / total
     mae = sum(abs_err.values()) / total
+    examples = sum(1 for name, _ in bases if not name.startswith("random-"))
     print(
-        f"perturbed policies: {n_policies} ({args.bases} base policies x 3 trees x 125 combinations)"
+        f"perturbed policies: {n_policies} ({examples} example + {args.random} random base policies"
+        " x 3 trees x 125 combinations)"
     )
     for c in ("c1", "c2", "c3"):
         print(
