@@ -292,3 +292,13 @@ def test_the_checker_follows_a_custom_vocabulary() -> None:
 def test_drafts_accept_policy_sets_and_dicts() -> None:
     draft = PolicyDraft.model_validate(SLOW_NEAR_USER)
     assert check(draft, VOCAB).total == check(SLOW_NEAR_USER, VOCAB).total
+
+
+def test_the_benchmarks_base_policies_are_perfect(repo) -> None:
+    """bench/bench_checker.py perturbs these; its targets assume perfect bases."""
+    paths = sorted((repo / "examples" / "policies").glob("*.json"))
+    assert len(paths) >= 12
+    import json
+
+    for path in paths:
+        assert check(json.loads(path.read_text()), VOCAB).perfect, path.name
