@@ -8,6 +8,7 @@ declared parameters, and call the core. Anything that fails validation is report
 
 from __future__ import annotations
 
+import copy
 import os
 import sys
 import time
@@ -255,7 +256,9 @@ def declare(
     falls back to ``default`` (reported on /pref/errors by the caller via ``startup_errors``);
     a later invalid ``ros2 param set`` is refused.
     """
-    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    # read-only only once the value is checked: a refused start-up value of a read-only
+    # parameter must still be replaced by the default in what the parameter reports
+    descriptor = ParameterDescriptor(description=description)
     try:
         node.declare_parameter(name, default, descriptor)
     except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
@@ -276,6 +279,10 @@ def declare(
             )
             node.set_parameters([Parameter(name, value=default)])
             value = default
+    if read_only:
+        final = copy.deepcopy(node.describe_parameter(name))  # not the node's own object
+        final.read_only = True
+        node.set_descriptor(name, final)
     if not node.__dict__.get("_stretch_guard"):
         node.__dict__["_stretch_guard"] = True
 
