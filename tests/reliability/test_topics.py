@@ -40,7 +40,7 @@ from tests.reliability.graphs import (
     running_graph,
     wait_for_nodes,
 )
-from tests.reliability.ledger import Ledger
+from tests.reliability.ledger import Ledger, rss_kb
 from tests.reliability.payloads import CORPUS, FULL_STATE, deep_json, encoded, mutated
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -62,6 +62,8 @@ if HAS_SIM:
 #: Topics nobody parses: the recorder must record them whatever they hold, and live.
 RECORDED_ONLY = ["/pref/judgements", "/pref/llm_calls", "/stretch/notification"]
 EXAMPLES = 40
+#: ~8 kB candidates x 6000 unknown requests: ~50 MB if all were held, ~2 MB if bounded.
+FLOOD_GROWTH_KB = 25_000
 NODES = ["recorder", *(["stretch_sim"] if HAS_SIM else []), "policy_executor", *PIPELINE]
 #: Start-up parameters that must be refused (each node falls back to its default).
 BAD_STARTUP = {
@@ -320,6 +322,33 @@ def test_every_interaction_params_message_is_inside_the_envelope(
     ledger.unsafe("/stretch/interaction_params during topic fuzzing", len(seen), len(bad))
 
 
+def test_a_flood_for_unknown_requests_does_not_grow_the_judge(
+    graph: Running, ledger: Ledger
+) -> None:
+    """Candidates for requests whose context never comes are held for later: bounded."""
+    pid = graph.pid("judge")
+    before = rss_kb(pid)
+    because = "x" * 1_900
+    trees = [
+        {"parameter": p, "root": {"level": "low", "because": because}}
+        for p in ("movement_speed", "notification_frequency", "standoff_distance", "other")
+    ]
+    n = 6_000
+    for i in range(n):
+        payload = {"request_id": f"flood-{i}", "candidate": 0, "policy": {"trees": trees}}
+        graph.probe.publish("/pref/candidates", json.dumps(payload))
+        if i % 100 == 0:
+            graph.probe.spin_for(0.01)
+    graph.probe.spin_for(5.0)
+    grown = rss_kb(pid) - before
+    assert all(graph.alive().values())
+    ledger.memory(
+        "judge (6000 candidates for unknown requests)", before, before + grown, 5.0, messages=n
+    )
+    assert grown < FLOOD_GROWTH_KB, f"the judge grew {grown} kB for {n} unknown requests"
+    ledger.inputs("topic /pref/candidates (flood of unknown request ids)", n, refused=n)
+
+
 def test_the_graph_still_personalizes_after_the_fuzzing(graph: Running) -> None:
     after = personalize(graph.probe, context("rel-after-fuzz", "Slow down near me, please."))
     assert after["status"] == "deployed"
@@ -382,8 +411,7 @@ def test_invalid_startup_parameters_were_refused_with_a_reason(
     for key, default in defaults.items():
         node, name = key.split(".")
         assert f"parameter {name}:" in graph.log(node), f"{node} did not say why {name} was refused"
-        if node != "recorder":  # read-only: the node uses the default, but rclpy cannot
-            assert _get(graph, node, name) == default  # change what the parameter reports
+        assert _get(graph, node, name) == default  # what it reports is what it uses
     ledger.inputs("ROS parameters at start-up", len(defaults))
 
 
