@@ -47,7 +47,7 @@ from stretch_pref.nodes.common import (
     startup_errors,
     wall_timer,
 )
-from stretch_pref.nodes.llm_base import LLMNode
+from stretch_pref.nodes.llm_base import LLMNode, hold_for_later
 from stretch_pref.policy.checker import NotDeployable, to_policy_set
 from stretch_pref.policy.selection import early_winner, select
 
@@ -119,7 +119,7 @@ class Judge(LLMNode):
             return
         req = self.requests.get(rid)
         if req is None:
-            self.pending.setdefault(rid, []).append(candidate)
+            hold_for_later(self.pending, rid, candidate)
             return
         if i >= req.n:
             self.errors.report(

@@ -40,9 +40,24 @@ from stretch_pref.nodes.common import (
 
 #: Requests remembered (contexts, decisions); older ones are forgotten first.
 MAX_REQUESTS = 256
+#: Messages held per request whose context has not arrived (candidate indices go to 1000).
+MAX_PENDING_PER_REQUEST = 1001
 #: Contexts that arrive this soon after start (latched copies, after a restart) wait this
 #: long, so the latched decisions about them can arrive first and old work is not redone.
 STARTUP_GRACE_S = 1.5
+
+
+def hold_for_later(pending: dict[str, list[Any]], request_id: str, item: Any) -> None:
+    """Keep ``item`` until its request's context arrives: at most MAX_REQUESTS requests
+    (the oldest dropped) and MAX_PENDING_PER_REQUEST items each, so a flood of messages for
+    made-up request ids cannot grow a node's memory without bound."""
+    items = pending.get(request_id)
+    if items is None:
+        while len(pending) >= MAX_REQUESTS:
+            pending.pop(next(iter(pending)))
+        items = pending[request_id] = []
+    if len(items) < MAX_PENDING_PER_REQUEST:
+        items.append(item)
 
 
 class LLMNode(Node):
@@ -230,4 +245,4 @@ class LLMNode(Node):
         self._thread.join(timeout=5)
 
 
-__all__ = ["LLMNode"]
+__all__ = ["LLMNode", "hold_for_later"]

@@ -17,7 +17,7 @@ import sys
 
 from stretch_pref.contracts import BeliefSet, Candidate, Context, PolicyDraft
 from stretch_pref.nodes.common import JsonPublisher, json_subscription, run_node
-from stretch_pref.nodes.llm_base import LLMNode
+from stretch_pref.nodes.llm_base import LLMNode, hold_for_later
 
 
 class PolicyMapping(LLMNode):
@@ -44,7 +44,7 @@ class PolicyMapping(LLMNode):
             return
         context = self.contexts.get(rid)
         if context is None:  # the context has not arrived yet
-            self.pending.setdefault(rid, []).append(beliefs)
+            hold_for_later(self.pending, rid, beliefs)
             return
         if beliefs.candidate >= self.n_candidates(context):
             self.errors.report(
