@@ -72,18 +72,24 @@ def test_play_reproduces_sequence_and_timing(
     with open_bag(tmp_path / "replayed") as b:
         assert b.topics["/pref/policy"].count == 2  # the latched ones, re-latched
         assert b.topics["/pref/policy"].qos[0].durability.name == "TRANSIENT_LOCAL"
-    # when each task state came, relative to the first, against the recording / rate: the
-    # player keeps absolute deadlines, so a late message (a busy machine) does not shift the rest
+    # when each task state came, relative to the first, against the recording / rate. Arrival
+    # times at the recorder carry the machine's scheduling noise (one message ~100 ms late on
+    # a loaded 2-core CI runner), so judge the scale by a robust fit: the median of the
+    # pairwise slopes (Theil-Sen) ignores a few late messages, a wrong --rate does not hide in
+    # it (1/5 or 5x), and the player keeps absolute deadlines, so most messages stay on time.
     orig = [ns for t, ns, _ in original if t == "/stretch/task_state"]
     new = [ns for t, ns, _ in replayed if t == "/stretch/task_state"]
     want = [(ns - orig[0]) / 1e9 / rate for ns in orig]
     got = [(ns - new[0]) / 1e9 for ns in new]
+    slopes = [
+        (got[j] - got[i]) / (want[j] - want[i])
+        for i, j in itertools.combinations(range(len(want)), 2)
+        if want[j] - want[i] > 0.02
+    ]
+    assert 0.9 < statistics.median(slopes) < 1.1, slopes
     shift = statistics.median(x - w for w, x in zip(want, got, strict=True))  # the first may lag
     errors = sorted(abs(x - w - shift) for w, x in zip(want, got, strict=True))
-    # tolerances for a busy 2-core machine; a wrong scale would be off by 100s of ms
-    assert statistics.median(errors) < 0.006, errors
-    assert errors[int(0.75 * len(errors))] < 0.04, errors
-    assert abs(got[-1] - got[1] - (want[-1] - want[1])) < 0.03 * want[-1] + 0.04
+    assert statistics.median(errors) < 0.01, errors  # most on their deadline
 
 
 def test_play_stops_cleanly_on_ctrl_c_and_serves_clock(

@@ -19,11 +19,11 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from std_msgs.msg import String
 
 from stretch_pref.bags.reader import Bag
 from stretch_pref.intake import messages_for_context
-from stretch_pref.nodes.common import RECORD
 from stretch_pref.pipeline.personalize import run_personalization
 from stretch_pref.pipeline.settings import Settings
 from tests.reliability.conftest import domain
@@ -47,15 +47,32 @@ FEEDBACK = [
 MAX_GROWTH_KB = {"policy_executor": 15_000, "recorder": 60_000, "judge": 30_000}
 
 
-def _listen_keep_all(probe: Any, topic: str) -> None:
+def _listen_keep_all(probe: Any, topic: str, publisher_node: str) -> None:
     """Like Probe.listen, but keep-all: the measurement itself must not drop messages (the
-    topic's own QoS is latched keep-last 10: the latest wins for the simulator)."""
+    topic's own QoS is latched keep-last 200: the latest wins for the simulator). Returns
+    once matched with ``publisher_node``'s publisher. Matching completes on each side
+    separately; a volatile reader missed the answers to the first few states (4 of 4600 on
+    a loaded 2-core machine) and counted them as lost."""
 
     def on(msg: String) -> None:
         probe.received[topic].append(msg.data)
         probe.stamps[topic].append(time.monotonic())
 
-    probe.node.create_subscription(String, topic, on, RECORD)
+    # transient local as well: answers the executor sent before its side of the match
+    # completed are still in its history (200 deep) and come on matching
+    qos = QoSProfile(
+        history=QoSHistoryPolicy.KEEP_ALL,
+        reliability=QoSReliabilityPolicy.RELIABLE,
+        durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+    )
+    sub = probe.node.create_subscription(String, topic, on, qos)
+
+    def matched() -> bool:
+        infos = probe.node.get_publishers_info_by_topic(topic)
+        names = {i.node_name for i in infos}
+        return publisher_node in names and sub.get_publisher_count() >= len(infos)
+
+    probe.spin_until(matched, 20, f"{publisher_node}'s publisher on {topic} matched")
 
 
 def _state(seq: int) -> str:
@@ -85,7 +102,7 @@ def test_200hz_state_with_concurrent_personalizations(tmp_path: Path, ledger: Le
     listen = ["/pref/policy", "/pref/review_required", "/pref/errors"]
     with running_graph(tmp / "run", DOMAIN, nodes, params=params, listen=listen) as g:
         probe = g.probe
-        _listen_keep_all(probe, "/stretch/interaction_params")
+        _listen_keep_all(probe, "/stretch/interaction_params", "policy_executor")
         pub = wait_for_nodes(probe, "/stretch/task_state", ["policy_executor", "recorder"])
         wait_for_nodes(probe, "/pref/feedback", ["feedback_intake"])
         pids = {n: g.pid(n) for n in MAX_GROWTH_KB}
@@ -150,7 +167,10 @@ def test_200hz_state_with_concurrent_personalizations(tmp_path: Path, ledger: Le
     for n in MAX_GROWTH_KB:
         ledger.memory(n, rss0[n], rss1[n], DURATION_S, messages=sent)
     ledger.inputs("concurrent personalizations (one graph)", len(contexts), refused=0)
-    assert lost_exec == 0, f"the executor left {lost_exec} of {sent} states unanswered"
+    missing = sorted(set(range(sent)) - answered)
+    assert lost_exec == 0, (
+        f"the executor left {lost_exec} of {sent} states unanswered: {missing[:20]}"
+    )
     assert recorded == sent, f"the recorder lost {sent - recorded} of {sent} task states"
     for c in contexts:
         got = outcomes[c.request_id]

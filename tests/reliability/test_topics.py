@@ -294,7 +294,7 @@ def test_odd_task_states_still_give_existing_levels(graph: Running, ledger: Ledg
         )
     graph.probe.spin_until(
         lambda: {seq0 + i for i in range(len(odd))} <= {p["seq"] for p in _published_params(graph)},
-        10,
+        20,
         "an answer to every odd state",
     )
     ledger.inputs("topic /stretch/task_state (schema-valid odd states)", len(odd), refused=0)

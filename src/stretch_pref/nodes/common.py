@@ -48,6 +48,17 @@ LATCHED = QoSProfile(
     reliability=QoSReliabilityPolicy.RELIABLE,
     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
 )
+#: /stretch/interaction_params: latched like LATCHED, but with a second of history at
+#: 200 Hz. A reliable keep-last writer overwrites what a stalled reader has not yet
+#: acknowledged, so depth 10 lost answers whenever a subscriber (the recorder, a probe)
+#: paused for 50 ms on a busy 2-core machine. A late joiner gets up to 200 old answers in
+#: order and ends on the newest; the simulator refuses stale ones by their stamp.
+PARAMS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST,
+    depth=200,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
 #: A stream that must not lose messages under bursts (candidates, traces, errors, states).
 STREAM = QoSProfile(
     history=QoSHistoryPolicy.KEEP_LAST,
@@ -109,7 +120,7 @@ TOPICS: dict[str, Topic] = {
         Topic("/pref/errors", "std_msgs/msg/String", ERRORS, "ErrorReport"),
         Topic("/pref/status", "std_msgs/msg/String", LATCHED, "NodeStatus"),
         Topic("/stretch/task_state", "std_msgs/msg/String", STREAM, "TaskState"),
-        Topic("/stretch/interaction_params", "std_msgs/msg/String", LATCHED, "ActiveParameters"),
+        Topic("/stretch/interaction_params", "std_msgs/msg/String", PARAMS, "ActiveParameters"),
         Topic("/stretch/notification", "std_msgs/msg/String", STREAM, "Notification"),
         Topic("/stretch/joint_states", "sensor_msgs/msg/JointState", STREAM),
         Topic("/odom", "nav_msgs/msg/Odometry", STREAM),
@@ -362,6 +373,7 @@ __all__ = [
     "ERRORS",
     "LATCHED",
     "MAX_JSON_BYTES",
+    "PARAMS",
     "RECORD",
     "STREAM",
     "TOPICS",
