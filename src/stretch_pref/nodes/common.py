@@ -340,7 +340,7 @@ def run_node(
 ) -> int:
     """The Jazzy main(): init, spin, and a clean shutdown on Ctrl-C or SIGTERM.
 
-    (``with rclpy.init()`` is rolling-only; this is the jazzy branch of ros2/examples.)
+    (rclpy.init as a context manager is rolling-only; this is the jazzy branch of ros2/examples.)
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     node = None
