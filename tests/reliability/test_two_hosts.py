@@ -44,6 +44,9 @@ ADDR = {"ws": "169.254.77.1", "robot": "169.254.77.2"}
 WS_NODES = ["judge", "policy_mapping", "clinical_reasoning", "feedback_intake"]
 ROBOT_NODES = ["recorder", "stretch_sim", "policy_executor"]
 CUT_S = 6.0
+#: Fast enough that the cut (~3 s after the deployment, >= 6 s long) spans the approach to
+#: the user (sim ~55-140 s of a ~180 s task) and the task ends within the test.
+REAL_TIME_FACTOR = 8.0
 
 
 def _ip(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
@@ -181,7 +184,7 @@ def test_two_hosts_personalize_cut_the_link_and_carry_on(
             f"recorder.output:={tmp_path / 'bag'}",
             f"policy_executor.state_dir:={state.parent}",
             "stretch_sim.start_on:=policy",
-            "stretch_sim.real_time_factor:=3.0",
+            f"stretch_sim.real_time_factor:={REAL_TIME_FACTOR}",
         ],
     )
     ws = NsGraph("ws", tmp_path / "ws", WS_NODES, [])
@@ -210,6 +213,12 @@ def test_two_hosts_personalize_cut_the_link_and_carry_on(
         after = _send(ws, tmp_path, "two-hosts-after", "You stopped too far away from me.")
         assert after["status"] == "deployed", after
         _deployed(state, after["policy_id"])
+        done = robot.run(
+            *(sys.executable, "-m", "stretch_pref.nodes.graph_monitor", "task-done"),
+            *("--timeout", "120"),
+            timeout=150,
+        )
+        assert done.returncode == 0, f"the task did not finish: {done.stdout}\n{robot.logs()}"
         time.sleep(1.0)
         codes = {"robot": robot.stop(), "ws": ws.stop()}
         stopped = True
@@ -227,6 +236,7 @@ def test_two_hosts_personalize_cut_the_link_and_carry_on(
         "the robot side left its deployed policy while the link was down"
     )
     near = [s for s in states if s["state"].get("distance_to_user_m", 9) < 1.0]
+    assert near, "the robot never came within 1 m of the user: nothing to check"
     fast = [s for s in near if s["measured"]["base_speed_mps"] > 0.155]
     assert not fast, f"{len(fast)} states over 0.15 m/s within 1 m of the user"
     ledger.fault("link between the hosts cut mid-task (ip link set down)")
