@@ -451,6 +451,17 @@ def _static(
     return g
 
 
+def _capsule(
+    body: mujoco.MjsBody,
+    name: str,
+    radius: float,
+    fromto: tuple[float, float, float, float, float, float],
+    rgba: tuple[float, float, float, float],
+) -> mujoco.MjsGeom:
+    """A static capsule from one point to another (limbs, wheelchair tubes)."""
+    return _static(body, name, CAPSULE, (radius,), (0.0, 0.0, 0.0), rgba, fromto=fromto)
+
+
 def _yaw_quat(theta: float) -> tuple[float, float, float, float]:
     return (math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2))
 
@@ -474,7 +485,7 @@ def _add_user_station(spec: mujoco.MjSpec, cfg: SceneConfig) -> None:
     station = spec.worldbody.add_body(
         name="user_station", pos=(u.x, u.y, 0.0), quat=_yaw_quat(u.yaw)
     )
-    add = _static
+    add, capsule = _static, _capsule
     # Wheelchair (user frame: x forward, y left, floor at z = 0).
     add(station, "wheelchair_seat", BOX, (0.22, 0.22, 0.03), (0.0, 0.0, 0.48), CHAIR)
     add(station, "wheelchair_back", BOX, (0.03, 0.22, 0.25), (-0.25, 0.0, 0.76), CHAIR)
@@ -497,72 +508,52 @@ def _add_user_station(spec: mujoco.MjSpec, cfg: SceneConfig) -> None:
             CHAIR,
         )
         add(station, f"wheelchair_caster_{side}", SPHERE, (0.05,), (0.26, 0.2 * s, 0.05), CHAIR)
-        add(
+        capsule(
             station,
             f"wheelchair_frame_{side}",
-            CAPSULE,
-            (0.015,),
-            (0, 0, 0),
+            0.015,
+            (0.2, 0.2 * s, 0.45, 0.36, 0.15 * s, 0.09),
             CHAIR_METAL,
-            fromto=(0.2, 0.2 * s, 0.45, 0.36, 0.15 * s, 0.09),
         )
-        add(
+        capsule(
             station,
             f"wheelchair_handle_{side}",
-            CAPSULE,
-            (0.015,),
-            (0, 0, 0),
+            0.015,
+            (-0.27, 0.2 * s, 0.98, -0.38, 0.2 * s, 0.98),
             CHAIR_METAL,
-            fromto=(-0.27, 0.2 * s, 0.98, -0.38, 0.2 * s, 0.98),
         )
         # The user's legs and arms.
-        add(
+        capsule(
             station,
             f"user_thigh_{side}",
-            CAPSULE,
-            (0.07,),
-            (0, 0, 0),
+            0.07,
+            (-0.08, 0.1 * s, 0.58, 0.36, 0.1 * s, 0.58),
             TROUSERS,
-            fromto=(-0.08, 0.1 * s, 0.58, 0.36, 0.1 * s, 0.58),
         )
-        add(
+        capsule(
             station,
             f"user_shin_{side}",
-            CAPSULE,
-            (0.055,),
-            (0, 0, 0),
+            0.055,
+            (0.38, 0.1 * s, 0.56, 0.40, 0.1 * s, 0.16),
             TROUSERS,
-            fromto=(0.38, 0.1 * s, 0.56, 0.40, 0.1 * s, 0.16),
         )
         add(station, f"user_foot_{side}", BOX, (0.08, 0.045, 0.035), (0.45, 0.1 * s, 0.125), CHAIR)
-        add(
+        capsule(
             station,
             f"user_upper_arm_{side}",
-            CAPSULE,
-            (0.045,),
-            (0, 0, 0),
+            0.045,
+            (-0.1, 0.2 * s, 0.95, -0.06, 0.23 * s, 0.74),
             SHIRT,
-            fromto=(-0.1, 0.2 * s, 0.95, -0.06, 0.23 * s, 0.74),
         )
-        add(
+        capsule(
             station,
             f"user_forearm_{side}",
-            CAPSULE,
-            (0.04,),
-            (0, 0, 0),
+            0.04,
+            (-0.05, 0.235 * s, 0.73, 0.2, 0.22 * s, 0.74),
             SKIN,
-            fromto=(-0.05, 0.235 * s, 0.73, 0.2, 0.22 * s, 0.74),
         )
     add(station, "wheelchair_footrest", BOX, (0.08, 0.18, 0.01), (0.43, 0.0, 0.08), CHAIR)
-    add(
-        station,
-        "user_torso",
-        CAPSULE,
-        (0.15,),
-        (0, 0, 0),
-        SHIRT,
-        fromto=(-0.1, 0, 0.62, -0.12, 0, 0.98),
-    )
+    capsule(station, "user_torso", 0.15, (-0.1, 0, 0.62, -0.12, 0, 0.98), SHIRT)
     add(station, "user_head", SPHERE, (0.1,), (-0.1, 0.0, 1.22), SKIN)
     # The table in front of the user.
     t = cfg.table
