@@ -21,6 +21,7 @@ import os
 import subprocess
 import sys
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +49,18 @@ def table(title: str, header: list[str], rows: list[list[Any]]) -> str:
     return "\n".join(out)
 
 
+def zero_target(
+    facts: list[dict[str, Any]],
+    kind: str,
+    title: str,
+    header: list[str],
+    row: Callable[[dict[str, Any]], list[Any]],
+) -> tuple[str, bool]:
+    """The table of one kind whose last column must be 0 everywhere, and whether it is."""
+    rows = [row(f) for f in facts if f["kind"] == kind]
+    return table(title, header, rows), all(r[-1] == 0 for r in rows)
+
+
 def report(facts: list[dict[str, Any]]) -> tuple[str, bool]:
     """The tables, and whether everything met its target (nothing lost, nothing unsafe)."""
     ok = True
@@ -73,15 +86,15 @@ def report(facts: list[dict[str, Any]]) -> tuple[str, bool]:
             [[k, v[0], v[1]] for k, v in sorted(faults.items())],
         ),
     ]
-    lost_rows = []
-    for f in facts:
-        if f["kind"] == "lost":
-            lost = f["sent"] - f["received"]
-            ok = ok and lost == 0
-            lost_rows.append([f["stream"], f["sent"], f["received"], lost])
-    parts.append(
-        table("Messages lost (target 0)", ["stream", "sent", "received", "lost"], lost_rows)
+    text, zero = zero_target(
+        facts,
+        "lost",
+        "Messages lost (target 0)",
+        ["stream", "sent", "received", "lost"],
+        lambda f: [f["stream"], f["sent"], f["received"], f["sent"] - f["received"]],
     )
+    parts.append(text)
+    ok = ok and zero
     parts.append(
         table(
             "Latency",
@@ -115,30 +128,23 @@ def report(facts: list[dict[str, Any]]) -> tuple[str, bool]:
             mem_rows,
         )
     )
-    unsafe_rows = []
-    for f in facts:
-        if f["kind"] == "unsafe":
-            ok = ok and f["unsafe"] == 0
-            unsafe_rows.append([f["where"], f["checked"], f["unsafe"]])
-    parts.append(
-        table(
+    for kind, title, header, row in (
+        (
+            "unsafe",
             "Unsafe commands reaching the simulator (target 0)",
             ["checked where", "messages checked", "unsafe"],
-            unsafe_rows,
-        )
-    )
-    leak_rows = []
-    for f in facts:
-        if f["kind"] == "leak":
-            ok = ok and f["found"] == 0
-            leak_rows.append([f["what"], f["searched"], f["found"]])
-    parts.append(
-        table(
+            lambda f: [f["where"], f["checked"], f["unsafe"]],
+        ),
+        (
+            "leak",
             "Data protection: found where it must not be (target 0)",
             ["what", "searched", "found"],
-            leak_rows,
-        )
-    )
+            lambda f: [f["what"], f["searched"], f["found"]],
+        ),
+    ):
+        text, zero = zero_target(facts, kind, title, header, row)
+        parts.append(text)
+        ok = ok and zero
     return "\n".join(parts), ok
 
 
