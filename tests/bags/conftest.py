@@ -9,7 +9,6 @@ machine take turns on a domain instead of hearing each other's messages.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 import signal
@@ -20,6 +19,8 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+
+from tests.domain_lock import lock_domain
 
 HERE = Path(__file__).resolve().parent
 PYTHON = sys.executable
@@ -91,23 +92,6 @@ class Proc:
         self._fh.close()
 
 
-LOCK_TIMEOUT_S = 900.0
-
-
-def _lock_domain(domain: int) -> object:
-    """An exclusive lock on a domain, held by this process until released (or it dies)."""
-    fh = open(f"/tmp/stretch_pref_ros_domain_{domain}.lock", "w")  # noqa: SIM115
-    deadline = time.monotonic() + LOCK_TIMEOUT_S
-    while True:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            return fh
-        except BlockingIOError:
-            if time.monotonic() > deadline:
-                raise AssertionError(f"ROS_DOMAIN_ID {domain} stayed busy (another run?)") from None
-            time.sleep(0.2)
-
-
 class Graph:
     """Starts the processes of one test graph on one domain and stops them all after."""
 
@@ -116,7 +100,7 @@ class Graph:
         self.env = ros_env(domain)
         self.tmp = tmp
         self.procs: list[Proc] = []
-        self._lock = _lock_domain(domain)
+        self._lock = lock_domain(domain)
 
     def start(self, name: str, cmd: list[str]) -> Proc:
         proc = Proc(cmd, self.tmp / f"{name}.log", self.env)

@@ -8,7 +8,6 @@ file while it runs), localhost-only discovery, and is stopped by pid.
 
 from __future__ import annotations
 
-import fcntl
 import json
 import time
 from collections.abc import Iterator
@@ -25,6 +24,7 @@ from stretch_pref.contracts import PolicySet
 from stretch_pref.defaults import default_vocabulary
 from stretch_pref.nodes.common import qos_of
 from stretch_pref.policy.checker import check
+from tests.domain_lock import lock_domain
 from tests.graph.harness import Graph, Probe
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -43,19 +43,6 @@ DRIVER_JOINTS = {
     "joint_head_pan",
     "joint_head_tilt",
 }
-
-
-def _lock(domain: int) -> Any:
-    fh = open(f"/tmp/stretch_pref_ros_domain_{domain}.lock", "w")  # noqa: SIM115
-    deadline = time.monotonic() + 600
-    while True:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            return fh
-        except BlockingIOError:
-            if time.monotonic() > deadline:
-                raise AssertionError(f"ROS_DOMAIN_ID {domain} stayed busy") from None
-            time.sleep(0.2)
 
 
 def _ready(g: Graph) -> None:
@@ -139,7 +126,7 @@ class SimProbe(Probe):
 
 @pytest.fixture
 def executor_graph(tmp_path: Path) -> Iterator[tuple[Graph, SimProbe]]:
-    lock = _lock(WITH_EXECUTOR)
+    lock = lock_domain(WITH_EXECUTOR, timeout_s=600)
     # The executor starts with a deployment it saved earlier: constant levels, in force from
     # the simulator's first task state on.
     state = tmp_path / "executor"
@@ -168,7 +155,7 @@ def executor_graph(tmp_path: Path) -> Iterator[tuple[Graph, SimProbe]]:
 
 @pytest.fixture
 def sim_alone(tmp_path: Path) -> Iterator[tuple[Graph, SimProbe]]:
-    lock = _lock(ALONE)
+    lock = lock_domain(ALONE, timeout_s=600)
     probe = SimProbe(ALONE)  # listening before the simulator starts: its first words count
     g = Graph(
         tmp_path / "run",
