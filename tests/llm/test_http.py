@@ -110,19 +110,19 @@ def judge_messages() -> list[dict[str, str]]:
     ]
 
 
-def test_a_local_server_is_reached_through_api_base(server: Server) -> None:
+def judge_once(gw: Gateway, server: Server) -> Any:
+    """One judge call through the real litellm path to the loopback server."""
     from stretch_pref.contracts import LLMJudgeReply
 
-    gw = Gateway(retry=RetryPolicy(backoff_s=0.01))
-    reply = asyncio.run(
-        gw.complete(
-            ModelSpec(model="openai/local-model", api_base=server.url, timeout_s=10),
-            LLMJudgeReply,
-            judge_messages(),
-            request_id="r1",
-            step="judge",
-        )
+    spec = ModelSpec(model="openai/local-model", api_base=server.url, timeout_s=10)
+    return asyncio.run(
+        gw.complete(spec, LLMJudgeReply, judge_messages(), request_id="r1", step="judge")
     )
+
+
+def test_a_local_server_is_reached_through_api_base(server: Server) -> None:
+    gw = Gateway(retry=RetryPolicy(backoff_s=0.01))
+    reply = judge_once(gw, server)
     assert [t.parameter for t in reply.trees] == [p.name for p in context().params]
     [request] = server.requests
     assert request["model"] == "local-model"
@@ -133,38 +133,18 @@ def test_a_local_server_is_reached_through_api_base(server: Server) -> None:
 
 
 def test_http_429_and_503_are_retried(server: Server) -> None:
-    from stretch_pref.contracts import LLMJudgeReply
-
     server.statuses = [429, 503]
     gw = Gateway(retry=RetryPolicy(backoff_s=0.01))
-    asyncio.run(
-        gw.complete(
-            ModelSpec(model="openai/local-model", api_base=server.url, timeout_s=10),
-            LLMJudgeReply,
-            judge_messages(),
-            request_id="r1",
-            step="judge",
-        )
-    )
+    judge_once(gw, server)
     assert [t.outcome for t in gw.traces] == ["rate_limited", "error", "ok"]
     assert len(server.requests) == 3
 
 
 def test_persistent_429_ends_in_one_typed_error(server: Server) -> None:
-    from stretch_pref.contracts import LLMJudgeReply
-
     server.statuses = [429] * 10
     gw = Gateway(retry=RetryPolicy(max_retries=2, backoff_s=0.01))
     with pytest.raises(LLMRateLimited):
-        asyncio.run(
-            gw.complete(
-                ModelSpec(model="openai/local-model", api_base=server.url, timeout_s=10),
-                LLMJudgeReply,
-                judge_messages(),
-                request_id="r1",
-                step="judge",
-            )
-        )
+        judge_once(gw, server)
     assert len(server.requests) == 3
 
 
