@@ -6,20 +6,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from stretch_pref.contracts import Context
+from stretch_pref.defaults import default_task
 from stretch_pref.llm.offline import lexicon
 from stretch_pref.policy.checker import check
 from tests.offline.chain import run_chain
 from tests.offline.helpers import context
 
-PHASES = [
-    "navigate_to_counter",
-    "grasp_object",
-    "transport_object",
-    "approach_user",
-    "place_object",
-    "retreat",
-    "return_home",
-]
+PHASES = [p.id for p in default_task().phases]
 CUE_WORDS = [
     *sorted(lexicon.CUE_WORDS)[:400],
     "too",
