@@ -20,6 +20,8 @@ from typing import Any
 
 import rclpy
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
 from std_msgs.msg import String
 
 from stretch_pref.nodes.common import TOPICS, qos_of
@@ -151,12 +153,14 @@ class Probe:
         for topic in topics:
             self.listen(topic)
 
-    def listen(self, topic: str) -> None:
+    def listen(self, topic: str, qos: QoSProfile | None = None) -> Subscription:
+        """Keep every message on ``topic`` (and when it came), with the topic's QoS or ``qos``."""
+
         def on(msg: String, topic: str = topic) -> None:
             self.received[topic].append(msg.data)
             self.stamps[topic].append(time.monotonic())
 
-        self.node.create_subscription(String, topic, on, qos_of(topic))
+        return self.node.create_subscription(String, topic, on, qos or qos_of(topic))
 
     def publish(self, topic: str, data: str) -> None:
         if topic not in self._pubs:

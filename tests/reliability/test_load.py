@@ -48,24 +48,18 @@ MAX_GROWTH_KB = {"policy_executor": 15_000, "recorder": 60_000, "judge": 30_000}
 
 
 def _listen_keep_all(probe: Any, topic: str, publisher_node: str) -> None:
-    """Like Probe.listen, but keep-all: the measurement itself must not drop messages (the
+    """Probe.listen, but keep-all: the measurement itself must not drop messages (the
     topic's own QoS is latched keep-last 200: the latest wins for the simulator). Returns
     once matched with ``publisher_node``'s publisher. Matching completes on each side
     separately; a volatile reader missed the answers to the first few states (4 of 4600 on
-    a loaded 2-core machine) and counted them as lost."""
-
-    def on(msg: String) -> None:
-        probe.received[topic].append(msg.data)
-        probe.stamps[topic].append(time.monotonic())
-
-    # transient local as well: answers the executor sent before its side of the match
-    # completed are still in its history (200 deep) and come on matching
+    a loaded 2-core machine) and counted them as lost. Transient local as well: answers the
+    executor sent before its side of the match completed are still in its history."""
     qos = QoSProfile(
         history=QoSHistoryPolicy.KEEP_ALL,
         reliability=QoSReliabilityPolicy.RELIABLE,
         durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
     )
-    sub = probe.node.create_subscription(String, topic, on, qos)
+    sub = probe.listen(topic, qos)
 
     def matched() -> bool:
         infos = probe.node.get_publishers_info_by_topic(topic)
